@@ -1,0 +1,2 @@
+//! Hexapod gait engine (work in progress; see issue 2).
+#![no_std]

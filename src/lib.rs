@@ -1,0 +1,6 @@
+//! Facade over the hexapod workspace.
+//!
+//! The real code lives in the crates under `crates/`; this package exists so
+//! that `examples/` and `tests/` at the repository root can use them together.
+
+pub use gait_core;
