@@ -1,0 +1,559 @@
+//! The gait engine: body command and contacts in, 18 joint targets out.
+//!
+//! One [`GaitEngine::tick`] does, in order: validate the inputs; slew the
+//! body velocity within the acceleration limits; pick the gait (fixed, in
+//! transition, or from the speed); choose the stepping frequency so that no
+//! stride exceeds `max_stride_m`; advance the coupled oscillators; end
+//! swings (phase reached the end of swing, or early touch-down sensed);
+//! start swings at each leg's phase wrap unless a gate holds it; move the
+//! feet (stance: straight line with the ground; swing: smooth curve to the
+//! next touch-down point); solve the inverse kinematics. State is committed
+//! only when every step succeeded, so an error leaves the engine unchanged.
+//!
+//! Lift-off gates (a held leg keeps its phase just before the wrap):
+//! - feet-down gate: a leg never lifts if fewer than the gait's minimum
+//!   number of feet (3 during a transition or in the speed-driven mode)
+//!   would stay on the ground. No timeout: this is the safety invariant.
+//! - neighbour gate (Walknet rules 1 and the load rule): a leg does not lift
+//!   while an anterior, posterior or contralateral neighbour swings, or,
+//!   with contact sensing, has no ground contact; at most
+//!   `max_liftoff_delay_cycles`, then the leg lifts anyway.
+//!
+//! Early touch-down: with contact sensing, contact in the second half of a
+//! swing ends it where the foot is, and resets the leg's phase to the start
+//! of stance.
+
+use crate::command::{BodyCommand, CommandLimits};
+use crate::error::{Error, in_range};
+use crate::gait::Gait;
+use crate::geometry::RobotGeometry;
+use crate::leg::{LEG_COUNT, Leg, LimbState, Phase};
+use crate::math;
+use crate::oscillator::Oscillators;
+use crate::trajectory;
+
+/// Largest accepted time step (s).
+pub const MAX_DT_S: f32 = 0.05;
+
+/// How the engine chooses its gait.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum GaitMode {
+    /// One gait, whatever the speed.
+    Fixed(Gait),
+    /// Duty factor and offsets follow the commanded speed
+    /// ([`Gait::for_speed`]): wave when slow, tripod at full speed.
+    SpeedDriven,
+}
+
+/// Everything the engine needs to know about the robot and the walk.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct EngineConfig {
+    /// Leg mounts, segments and joint limits.
+    pub geometry: RobotGeometry,
+    /// Initial gait selection.
+    pub mode: GaitMode,
+    /// Height of the body origin above the ground (m); the ground is the
+    /// plane z = -stand_height_m of the body frame.
+    pub stand_height_m: f32,
+    /// Horizontal distance of a neutral foot from its coxa mount, along the
+    /// mount yaw (m).
+    pub foot_radius_m: f32,
+    /// Peak foot lift during swing (m).
+    pub lift_height_m: f32,
+    /// Longest stance stroke (m); the stepping frequency rises to keep it.
+    pub max_stride_m: f32,
+    /// Slowest stepping frequency (Hz), also used when standing still.
+    pub min_frequency_hz: f32,
+    /// Speed-driven mode: the swing duration (s) held constant as speed
+    /// changes, as in insects (stance carries the speed change).
+    pub swing_duration_s: f32,
+    /// Command limits and acceleration limits.
+    pub limits: CommandLimits,
+    /// Oscillator coupling (cycles/s).
+    pub coupling_hz: f32,
+    /// Largest oscillator correction as a fraction of the frequency.
+    pub max_phase_correction: f32,
+    /// Duration of a gait transition (cycles).
+    pub transition_cycles: f32,
+    /// Longest lift-off delay by the neighbour gate (cycles).
+    pub max_liftoff_delay_cycles: f32,
+}
+
+impl Default for EngineConfig {
+    fn default() -> Self {
+        Self {
+            geometry: RobotGeometry::phantomx(),
+            mode: GaitMode::Fixed(Gait::tripod()),
+            stand_height_m: 0.09,
+            foot_radius_m: 0.14,
+            lift_height_m: 0.038,
+            max_stride_m: 0.06,
+            min_frequency_hz: 0.8,
+            swing_duration_s: 0.2,
+            limits: CommandLimits::default(),
+            coupling_hz: 1.0,
+            max_phase_correction: 0.5,
+            transition_cycles: 1.0,
+            max_liftoff_delay_cycles: 0.2,
+        }
+    }
+}
+
+impl EngineConfig {
+    /// The default configuration with another gait.
+    pub fn with_gait(gait: Gait) -> Self {
+        Self {
+            mode: GaitMode::Fixed(gait),
+            ..Self::default()
+        }
+    }
+
+    /// Checks every parameter and that every foot can reach its whole
+    /// workspace (a disc of radius `max_stride_m` around its neutral point,
+    /// on the ground and lifted).
+    pub fn validate(&self) -> Result<(), Error> {
+        self.geometry.validate()?;
+        self.limits.validate()?;
+        in_range("stand height (m)", self.stand_height_m, 1e-3, 10.0)?;
+        in_range("foot radius (m)", self.foot_radius_m, 1e-3, 10.0)?;
+        in_range("lift height (m)", self.lift_height_m, 0.0, 10.0)?;
+        in_range("max stride (m)", self.max_stride_m, 1e-3, 10.0)?;
+        in_range("min frequency (Hz)", self.min_frequency_hz, 0.01, 20.0)?;
+        in_range("swing duration (s)", self.swing_duration_s, 0.01, 10.0)?;
+        in_range("coupling (cycles/s)", self.coupling_hz, 0.0, 100.0)?;
+        in_range("max phase correction", self.max_phase_correction, 0.0, 0.9)?;
+        in_range("transition (cycles)", self.transition_cycles, 0.05, 100.0)?;
+        in_range(
+            "max lift-off delay (cycles)",
+            self.max_liftoff_delay_cycles,
+            0.0,
+            1.0,
+        )?;
+        let neutral = neutral_feet(self);
+        for leg in Leg::ALL {
+            let n = neutral[leg.index()];
+            self.geometry.inverse(leg, n)?;
+            for k in 0..16 {
+                let (s, c) = math::sin_cos(k as f32 * math::TAU / 16.0);
+                let r = self.max_stride_m;
+                let edge = [n[0] + r * c, n[1] + r * s, n[2]];
+                self.geometry.inverse(leg, edge)?;
+                let half = [n[0] + 0.5 * r * c, n[1] + 0.5 * r * s, n[2]];
+                let opposite = [n[0] - 0.5 * r * c, n[1] - 0.5 * r * s, n[2]];
+                for i in 1..10 {
+                    let p = trajectory::swing_point(
+                        half,
+                        opposite,
+                        self.lift_height_m,
+                        i as f32 / 10.0,
+                    );
+                    self.geometry.inverse(leg, p)?;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Inputs of one tick.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Inputs {
+    /// Desired body velocity.
+    pub command: BodyCommand,
+    /// Sensed ground contact per leg (threshold a load sensor yourself);
+    /// `None` walks open loop.
+    pub contacts: Option<[bool; LEG_COUNT]>,
+}
+
+impl Inputs {
+    /// A command without contact sensing.
+    pub const fn open_loop(command: BodyCommand) -> Self {
+        Self {
+            command,
+            contacts: None,
+        }
+    }
+
+    /// A command with sensed contacts.
+    pub const fn with_contacts(command: BodyCommand, contacts: [bool; LEG_COUNT]) -> Self {
+        Self {
+            command,
+            contacts: Some(contacts),
+        }
+    }
+}
+
+/// Outputs of one tick (arrays indexed by leg).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Output {
+    /// Oscillator phase per leg (cycles, 0..1, 0 = lift-off).
+    pub phase: [f32; LEG_COUNT],
+    /// The paper's limb state per leg (quantised phase).
+    pub limb_state: [LimbState; LEG_COUNT],
+    /// True when the leg is in stance.
+    pub stance: [bool; LEG_COUNT],
+    /// Foot target in the body frame (m).
+    pub foot_body_m: [[f32; 3]; LEG_COUNT],
+    /// Joint targets (coxa, femur, tibia) per leg (rad).
+    pub joint_angles_rad: [[f32; 3]; LEG_COUNT],
+    /// Body velocity after the acceleration limits.
+    pub velocity: BodyCommand,
+    /// Stepping frequency (Hz).
+    pub frequency_hz: f32,
+    /// Duty factor of the gait in effect.
+    pub duty_factor: f32,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+struct LegState {
+    stance: bool,
+    swing_u: f32,
+    swing_start_m: [f32; 3],
+    foot_m: [f32; 3],
+    held_s: f32,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+struct Transition {
+    from: Gait,
+    progress: f32,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+struct State {
+    osc: Oscillators,
+    legs: [LegState; LEG_COUNT],
+    velocity: BodyCommand,
+    mode: GaitMode,
+    gait: Gait,
+    transition: Option<Transition>,
+}
+
+/// The gait engine. No allocation, no clock: time comes in as `dt_s`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct GaitEngine {
+    config: EngineConfig,
+    neutral_m: [[f32; 3]; LEG_COUNT],
+    state: State,
+    output: Output,
+}
+
+fn neutral_feet(config: &EngineConfig) -> [[f32; 3]; LEG_COUNT] {
+    Leg::ALL.map(|leg| {
+        let g = config.geometry.leg(leg);
+        g.body_from_leg([
+            config.foot_radius_m,
+            0.0,
+            -config.stand_height_m - g.mount_body_m[2],
+        ])
+    })
+}
+
+impl GaitEngine {
+    /// An engine standing on all six feet at their neutral points, phases
+    /// set to the gait's pattern with LF about to lift.
+    pub fn new(config: EngineConfig) -> Result<Self, Error> {
+        let gait = Self::mode_gait(&config.mode, 0.0);
+        let phases = Leg::ALL.map(|leg| gait.leg_phase(leg, 0.99));
+        Self::with_phases(config, phases)
+    }
+
+    /// An engine standing on all six feet with the given initial oscillator
+    /// phases (cycles, index = leg index).
+    pub fn with_phases(config: EngineConfig, phases: [f32; LEG_COUNT]) -> Result<Self, Error> {
+        config.validate()?;
+        let neutral_m = neutral_feet(&config);
+        let osc = Oscillators::new(phases, config.coupling_hz, config.max_phase_correction)?;
+        let gait = Self::mode_gait(&config.mode, 0.0);
+        let legs = neutral_m.map(|foot_m| LegState {
+            stance: true,
+            swing_u: 0.0,
+            swing_start_m: foot_m,
+            foot_m,
+            held_s: 0.0,
+        });
+        let mut joint_angles_rad = [[0.0; 3]; LEG_COUNT];
+        for (leg, q) in Leg::ALL.iter().zip(joint_angles_rad.iter_mut()) {
+            *q = config.geometry.inverse(*leg, neutral_m[leg.index()])?;
+        }
+        let state = State {
+            osc,
+            legs,
+            velocity: BodyCommand::ZERO,
+            mode: config.mode,
+            gait,
+            transition: None,
+        };
+        let output = Output {
+            phase: osc.phases(),
+            limb_state: [LimbState::S3; LEG_COUNT],
+            stance: [true; LEG_COUNT],
+            foot_body_m: neutral_m,
+            joint_angles_rad,
+            velocity: BodyCommand::ZERO,
+            frequency_hz: config.min_frequency_hz,
+            duty_factor: gait.duty_factor(),
+        };
+        Ok(Self {
+            config,
+            neutral_m,
+            state,
+            output,
+        })
+    }
+
+    /// The configuration.
+    pub const fn config(&self) -> &EngineConfig {
+        &self.config
+    }
+
+    /// The last output (after `new`, the standing pose).
+    pub const fn output(&self) -> &Output {
+        &self.output
+    }
+
+    /// Neutral foot points in the body frame (m).
+    pub const fn neutral_feet_m(&self) -> &[[f32; 3]; LEG_COUNT] {
+        &self.neutral_m
+    }
+
+    /// The gait in effect (blended while a transition runs).
+    pub const fn gait(&self) -> &Gait {
+        &self.state.gait
+    }
+
+    /// The current gait mode.
+    pub const fn mode(&self) -> GaitMode {
+        self.state.mode
+    }
+
+    /// True while a gait transition runs.
+    pub const fn in_transition(&self) -> bool {
+        self.state.transition.is_some()
+    }
+
+    /// Switches to another gait while walking: duty factor and offsets blend
+    /// over `transition_cycles`, and at least three feet stay down.
+    pub fn set_gait(&mut self, gait: Gait) {
+        self.set_mode(GaitMode::Fixed(gait));
+    }
+
+    /// Switches the gait mode (fixed gait or speed-driven) while walking.
+    pub fn set_mode(&mut self, mode: GaitMode) {
+        self.state.transition = Some(Transition {
+            from: self.state.gait,
+            progress: 0.0,
+        });
+        self.state.mode = mode;
+    }
+
+    fn speed_fraction(config: &EngineConfig, v: &BodyCommand) -> f32 {
+        let lin = v.speed_m_s() / config.limits.max_speed_m_s;
+        let yaw = math::abs(v.yaw_rate_rad_s) / config.limits.max_yaw_rate_rad_s;
+        lin.max(yaw).clamp(0.0, 1.0)
+    }
+
+    fn mode_gait(mode: &GaitMode, speed_fraction: f32) -> Gait {
+        match mode {
+            GaitMode::Fixed(g) => *g,
+            // The fraction is clamped to [0, 1], so this cannot fail; the
+            // tripod is a harmless fallback all the same.
+            GaitMode::SpeedDriven => {
+                Gait::for_speed(speed_fraction).unwrap_or_else(|_| Gait::tripod())
+            }
+        }
+    }
+
+    /// Advances the engine by `dt_s` seconds (0 < dt_s <= 0.05). Errors
+    /// (non-finite or out-of-limit command, bad time step, unreachable foot)
+    /// leave the engine unchanged.
+    pub fn tick(&mut self, dt_s: f32, inputs: &Inputs) -> Result<&Output, Error> {
+        in_range("time step (s)", dt_s, 1e-7, MAX_DT_S)?;
+        self.config.limits.check(&inputs.command)?;
+        let cfg = &self.config;
+        let mut st = self.state;
+
+        // Body velocity within the acceleration limits.
+        st.velocity = cfg.limits.slew(&st.velocity, &inputs.command, dt_s);
+        let v = st.velocity;
+
+        // Gait in effect.
+        let target = Self::mode_gait(&st.mode, Self::speed_fraction(cfg, &v));
+        let gait = match &st.transition {
+            Some(t) => Gait::blend(&t.from, &target, t.progress),
+            None => target,
+        };
+        let duty = gait.duty_factor();
+        let swing_frac = 1.0 - duty;
+        let min_feet = if st.transition.is_some() || matches!(st.mode, GaitMode::SpeedDriven) {
+            3
+        } else {
+            gait.min_feet_down()
+        };
+
+        // Frequency: no stance stroke longer than max_stride_m.
+        let mut ground_v = [[0.0f32; 2]; LEG_COUNT];
+        let mut fastest = 0.0f32;
+        for (gv, n) in ground_v.iter_mut().zip(self.neutral_m.iter()) {
+            *gv = v.ground_velocity_at(*n);
+            fastest = fastest.max(math::hypot(gv[0], gv[1]));
+        }
+        let base_hz = match st.mode {
+            GaitMode::Fixed(_) => cfg.min_frequency_hz,
+            GaitMode::SpeedDriven => cfg.min_frequency_hz.max(swing_frac / cfg.swing_duration_s),
+        };
+        let frequency_hz = base_hz.max(fastest * duty / cfg.max_stride_m);
+        let stance_s = duty / frequency_hz;
+
+        if let Some(t) = &mut st.transition {
+            t.progress += frequency_hz * dt_s / cfg.transition_cycles;
+            if t.progress >= 1.0 {
+                st.transition = None;
+            }
+        }
+
+        // Oscillators: proposed phases.
+        let offsets = gait.offsets_cycles();
+        let rates = st.osc.rates(frequency_hz, &offsets);
+        let old_phase = st.osc.phases();
+        let mut proposed = [0.0f32; LEG_COUNT];
+        for ((p, o), r) in proposed.iter_mut().zip(old_phase.iter()).zip(rates.iter()) {
+            *p = o + r * dt_s;
+        }
+
+        // End of swing: phase reached the end of swing, or early touch-down.
+        let mut reset_to_stance = [false; LEG_COUNT];
+        for (i, leg) in st.legs.iter_mut().enumerate() {
+            if leg.stance {
+                continue;
+            }
+            let u = (proposed[i] / swing_frac).max(leg.swing_u);
+            let touched = inputs.contacts.is_some_and(|c| c[i]) && leg.swing_u > 0.5;
+            if u >= 1.0 || touched {
+                leg.stance = true;
+                leg.held_s = 0.0;
+                if touched && u < 1.0 {
+                    reset_to_stance[i] = true;
+                } else {
+                    leg.foot_m = self.touchdown_target(i, &ground_v, stance_s);
+                }
+            } else {
+                leg.swing_u = u;
+            }
+        }
+
+        // Start of swing at the phase wrap, through the gates.
+        let mut hold = [false; LEG_COUNT];
+        let mut lifted = [false; LEG_COUNT];
+        let mut on_ground = st.legs.iter().filter(|l| l.stance).count();
+        let max_delay_s = cfg.max_liftoff_delay_cycles / frequency_hz;
+        for leg in Leg::ALL {
+            let i = leg.index();
+            if !st.legs[i].stance || proposed[i] < 1.0 {
+                continue;
+            }
+            let feet_ok = on_ground > min_feet as usize;
+            let neighbours_ok = leg.neighbours().all(|n| {
+                let ns = &st.legs[n.index()];
+                // A neighbour that lands within the next tick counts as down:
+                // ties at exact touch-down times must not stall the gait.
+                let landing = proposed[n.index()] + rates[n.index()] * dt_s >= swing_frac;
+                let down = ns.stance || landing;
+                let loaded = inputs.contacts.is_none_or(|c| c[n.index()]);
+                down && loaded
+            });
+            let timed_out = st.legs[i].held_s >= max_delay_s;
+            if feet_ok && (neighbours_ok || timed_out) {
+                lifted[i] = true;
+                on_ground -= 1;
+                let l = &mut st.legs[i];
+                l.stance = false;
+                l.held_s = 0.0;
+                l.swing_start_m = l.foot_m;
+                l.swing_u = math::wrap01(proposed[i]) / swing_frac;
+            } else {
+                hold[i] = true;
+                st.legs[i].held_s += dt_s;
+            }
+        }
+        st.osc.advance(&rates, dt_s, &hold);
+        for (i, reset) in reset_to_stance.iter().enumerate() {
+            if *reset && st.osc.phases()[i] < swing_frac {
+                st.osc.set_phase(i, swing_frac);
+            }
+        }
+
+        // Feet.
+        let phases = st.osc.phases();
+        let mut out = self.output;
+        for (i, leg) in st.legs.iter_mut().enumerate() {
+            if leg.stance {
+                if !lifted[i] {
+                    leg.foot_m[0] += ground_v[i][0] * dt_s;
+                    leg.foot_m[1] += ground_v[i][1] * dt_s;
+                }
+            } else {
+                let target = self.touchdown_target(i, &ground_v, stance_s);
+                leg.foot_m = trajectory::swing_point(
+                    leg.swing_start_m,
+                    target,
+                    cfg.lift_height_m,
+                    leg.swing_u,
+                );
+            }
+            out.stance[i] = leg.stance;
+            out.foot_body_m[i] = leg.foot_m;
+            out.limb_state[i] = if leg.stance {
+                let v = ((phases[i] - swing_frac) / duty).clamp(0.0, 1.0);
+                LimbState::quantise(Phase::Stance, v)
+            } else {
+                LimbState::quantise(Phase::Swing, leg.swing_u)
+            };
+        }
+        for leg in Leg::ALL {
+            out.joint_angles_rad[leg.index()] =
+                cfg.geometry.inverse(leg, out.foot_body_m[leg.index()])?;
+        }
+        out.phase = phases;
+        out.velocity = v;
+        out.frequency_hz = frequency_hz;
+        out.duty_factor = duty;
+        st.gait = gait;
+        self.state = st;
+        self.output = out;
+        Ok(&self.output)
+    }
+
+    /// Where a swinging foot will touch down: ahead of its neutral point by
+    /// half the stance stroke, so stance is centred on the neutral point.
+    fn touchdown_target(
+        &self,
+        i: usize,
+        ground_v: &[[f32; 2]; LEG_COUNT],
+        stance_s: f32,
+    ) -> [f32; 3] {
+        let n = self.neutral_m[i];
+        let g = ground_v[i];
+        [
+            n[0] - g[0] * 0.5 * stance_s,
+            n[1] - g[1] * 0.5 * stance_s,
+            n[2],
+        ]
+    }
+}

@@ -1,0 +1,350 @@
+//! Gaits as data: a duty factor and per-leg swing-onset offsets.
+//!
+//! Offsets are the delay of each leg's swing onset after LF's, in cycles
+//! (index = leg index, LF = 0). A leg's phase is `wrap(φ_LF - offset)`;
+//! phase 0 is lift-off, swing lasts `1 - duty_factor` of the cycle, stance
+//! the rest.
+
+use crate::error::{Error, finite, in_range};
+use crate::leg::{LEG_COUNT, Leg, Phase};
+use crate::math;
+
+/// Nominal duty factor of the tetrapod (ripple) gait.
+pub const TETRAPOD_DUTY: f32 = 2.0 / 3.0;
+/// Nominal duty factor of the wave gait.
+pub const WAVE_DUTY: f32 = 5.0 / 6.0;
+
+/// Named regular gaits.
+#[non_exhaustive]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum GaitKind {
+    /// Two tripods alternate; duty factor 1/2, 3 feet down.
+    Tripod,
+    /// Three pairs; duty factor 2/3, 4 feet down.
+    Tetrapod,
+    /// One leg at a time, back to front; duty factor 5/6, 5 feet down.
+    Wave,
+}
+
+impl GaitKind {
+    /// All named gaits.
+    pub const ALL: [GaitKind; 3] = [GaitKind::Tripod, GaitKind::Tetrapod, GaitKind::Wave];
+
+    /// Lower-case name (`"tripod"`).
+    pub const fn name(self) -> &'static str {
+        match self {
+            GaitKind::Tripod => "tripod",
+            GaitKind::Tetrapod => "tetrapod",
+            GaitKind::Wave => "wave",
+        }
+    }
+
+    /// The kind with this lower-case name (`"ripple"` is the tetrapod).
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "tripod" => Some(GaitKind::Tripod),
+            "tetrapod" | "ripple" => Some(GaitKind::Tetrapod),
+            "wave" => Some(GaitKind::Wave),
+            _ => None,
+        }
+    }
+
+    /// The gait.
+    pub fn gait(self) -> Gait {
+        match self {
+            GaitKind::Tripod => Gait::tripod(),
+            GaitKind::Tetrapod => Gait::tetrapod(),
+            GaitKind::Wave => Gait::wave(),
+        }
+    }
+}
+
+/// A periodic gait: duty factor and swing-onset offsets.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Gait {
+    duty_factor: f32,
+    offsets_cycles: [f32; LEG_COUNT],
+    min_feet_down: u8,
+}
+
+impl Gait {
+    /// Tripod: LH, LF, RM at 0; RH, RF, LM at 1/2; duty factor 1/2.
+    pub fn tripod() -> Self {
+        Self::new_unchecked(0.5, [0.0, 0.5, 0.5, 0.0, 0.0, 0.5])
+    }
+
+    /// Tetrapod (ripple): LF, RM 0; LH, RF 1/3; LM, RH 2/3; duty factor 2/3.
+    pub fn tetrapod() -> Self {
+        Self::new_unchecked(
+            TETRAPOD_DUTY,
+            [1.0 / 3.0, 2.0 / 3.0, 2.0 / 3.0, 0.0, 0.0, 1.0 / 3.0],
+        )
+    }
+
+    /// Wave: RH, RM, RF, LH, LM, LF one after another; duty factor 5/6.
+    pub fn wave() -> Self {
+        Self::new_unchecked(
+            WAVE_DUTY,
+            [4.0 / 6.0, 1.0 / 6.0, 5.0 / 6.0, 2.0 / 6.0, 0.0, 3.0 / 6.0],
+        )
+    }
+
+    /// A custom gait from a duty factor in `[0.1, 0.95]` and per-leg offsets
+    /// in `[0, 1)` (index = leg index). Fails if the pattern ever has fewer
+    /// than three feet on the ground.
+    pub fn custom(duty_factor: f32, offsets_cycles: [f32; LEG_COUNT]) -> Result<Self, Error> {
+        in_range("duty factor", duty_factor, 0.1, 0.95)?;
+        for o in offsets_cycles {
+            in_range("gait offset (cycles)", o, 0.0, 1.0)?;
+            if o >= 1.0 {
+                return Err(Error::OutOfRange {
+                    what: "gait offset (cycles)",
+                    value: o,
+                    min: 0.0,
+                    max: 1.0,
+                });
+            }
+        }
+        let g = Self::new_unchecked(duty_factor, offsets_cycles);
+        if g.min_feet_down < 3 {
+            return Err(Error::TooFewFeetDown {
+                min_feet: g.min_feet_down,
+            });
+        }
+        Ok(g)
+    }
+
+    /// The back-to-front (metachronal) family that contains all three
+    /// regular gaits: on each side the hind, middle and front legs start
+    /// their swings `1 - duty_factor` apart, and the right side lags the
+    /// left by `contralateral_cycles`. Tripod = (1/2, 1/2), tetrapod = (2/3,
+    /// 1/3), wave = (5/6, 1/2).
+    pub fn metachronal(duty_factor: f32, contralateral_cycles: f32) -> Result<Self, Error> {
+        in_range("duty factor", duty_factor, 0.1, 0.95)?;
+        finite("contralateral offset (cycles)", contralateral_cycles)?;
+        Self::custom(
+            duty_factor,
+            metachronal_offsets(duty_factor, contralateral_cycles),
+        )
+    }
+
+    /// The speed-driven gait: `speed_fraction` 0 (slowest) gives the wave
+    /// gait, 1 (fastest) the tripod, and the duty factor falls linearly in
+    /// between (insects lengthen stance most as they slow down,
+    /// DeAngelis 2019), passing through the tetrapod at 1/2. Offsets follow
+    /// the metachronal family.
+    pub fn for_speed(speed_fraction: f32) -> Result<Self, Error> {
+        let s = in_range("speed fraction", speed_fraction, 0.0, 1.0)?;
+        let duty = WAVE_DUTY - (WAVE_DUTY - 0.5) * s;
+        Ok(Self::new_unchecked(
+            duty,
+            metachronal_offsets(duty, contralateral_for_duty(duty)),
+        ))
+    }
+
+    /// Builds a gait without range checks; the caller guarantees finite
+    /// offsets and a duty factor in (0, 1).
+    pub(crate) fn new_unchecked(duty_factor: f32, offsets_cycles: [f32; LEG_COUNT]) -> Self {
+        let offsets_cycles = offsets_cycles.map(math::wrap01);
+        let min_feet_down = min_feet_down(duty_factor, &offsets_cycles);
+        Self {
+            duty_factor,
+            offsets_cycles,
+            min_feet_down,
+        }
+    }
+
+    /// Blend of two gaits at `t` in [0, 1]: duty factor linearly, offsets
+    /// along the shorter way round the cycle.
+    pub(crate) fn blend(a: &Gait, b: &Gait, t: f32) -> Gait {
+        let mut offsets = a.offsets_cycles;
+        for (o, ob) in offsets.iter_mut().zip(b.offsets_cycles.iter()) {
+            *o += math::wrap_half(*ob - *o) * t;
+        }
+        Self::new_unchecked(math::lerp(a.duty_factor, b.duty_factor, t), offsets)
+    }
+
+    /// Fraction of the cycle a foot is on the ground.
+    pub const fn duty_factor(&self) -> f32 {
+        self.duty_factor
+    }
+
+    /// Swing-onset delay after LF, in cycles, per leg.
+    pub const fn offsets_cycles(&self) -> [f32; LEG_COUNT] {
+        self.offsets_cycles
+    }
+
+    /// Fewest feet on the ground at any moment of the nominal pattern.
+    pub const fn min_feet_down(&self) -> u8 {
+        self.min_feet_down
+    }
+
+    /// Nominal phase (0..1, 0 = lift-off) of `leg` when LF is at `lf_phase`.
+    pub fn leg_phase(&self, leg: Leg, lf_phase: f32) -> f32 {
+        math::wrap01(lf_phase - self.offsets_cycles[leg.index()])
+    }
+
+    /// Nominal swing/stance of `leg` at time `t_cycles` after LF's lift-off.
+    pub fn phase_at(&self, leg: Leg, t_cycles: f32) -> Phase {
+        if self.leg_phase(leg, t_cycles) < 1.0 - self.duty_factor {
+            Phase::Swing
+        } else {
+            Phase::Stance
+        }
+    }
+
+    /// Number of columns per cycle in a footfall table: one per group of
+    /// legs that swing together (tripod 2, tetrapod 3, wave 6).
+    pub fn columns_per_cycle(&self) -> u32 {
+        let k = 1.0 / (1.0 - self.duty_factor);
+        (math::floor(k + 0.5) as u32).max(2)
+    }
+}
+
+/// Contralateral lag of the speed-driven family: 1/2 at the tripod and wave,
+/// 1/3 at the tetrapod, piecewise linear in between.
+fn contralateral_for_duty(duty: f32) -> f32 {
+    if duty <= TETRAPOD_DUTY {
+        let t = ((duty - 0.5) / (TETRAPOD_DUTY - 0.5)).clamp(0.0, 1.0);
+        math::lerp(0.5, 1.0 / 3.0, t)
+    } else {
+        let t = ((duty - TETRAPOD_DUTY) / (WAVE_DUTY - TETRAPOD_DUTY)).clamp(0.0, 1.0);
+        math::lerp(1.0 / 3.0, 0.5, t)
+    }
+}
+
+fn metachronal_offsets(duty: f32, contralateral: f32) -> [f32; LEG_COUNT] {
+    let lag = 1.0 - duty;
+    let onset = |leg: Leg| {
+        let seg = match leg.segment() {
+            crate::leg::Segment::Hind => 0.0,
+            crate::leg::Segment::Middle => 1.0,
+            crate::leg::Segment::Front => 2.0,
+        };
+        let side = match leg.side() {
+            crate::leg::Side::Left => 0.0,
+            crate::leg::Side::Right => contralateral,
+        };
+        seg * lag + side
+    };
+    let lf = onset(Leg::LF);
+    Leg::ALL.map(|leg| math::wrap01(onset(leg) - lf))
+}
+
+fn min_feet_down(duty: f32, offsets: &[f32; LEG_COUNT]) -> u8 {
+    // The number of swinging legs only rises at a swing onset: check just
+    // after each one.
+    let swing = 1.0 - duty;
+    let mut max_swinging = 0u8;
+    for &start in offsets {
+        let t = start + 1e-4;
+        let n = offsets
+            .iter()
+            .filter(|&&o| math::wrap01(t - o) < swing)
+            .count() as u8;
+        max_swinging = max_swinging.max(n);
+    }
+    LEG_COUNT as u8 - max_swinging
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn approx(a: [f32; 6], b: [f32; 6]) -> bool {
+        a.iter()
+            .zip(b.iter())
+            .all(|(x, y)| math::abs(math::wrap_half(x - y)) < 1e-5)
+    }
+
+    #[test]
+    fn literature_duty_factors_and_feet_down() {
+        assert_eq!(Gait::tripod().duty_factor(), 0.5);
+        assert!((Gait::tetrapod().duty_factor() - 0.667).abs() < 1e-3);
+        assert!((Gait::wave().duty_factor() - 0.833).abs() < 1e-3);
+        assert_eq!(Gait::tripod().min_feet_down(), 3);
+        assert_eq!(Gait::tetrapod().min_feet_down(), 4);
+        assert_eq!(Gait::wave().min_feet_down(), 5);
+    }
+
+    #[test]
+    fn metachronal_family_contains_the_regular_gaits() {
+        let t = Gait::metachronal(0.5, 0.5).unwrap();
+        assert!(approx(t.offsets_cycles(), Gait::tripod().offsets_cycles()));
+        let q = Gait::metachronal(TETRAPOD_DUTY, 1.0 / 3.0).unwrap();
+        assert!(approx(
+            q.offsets_cycles(),
+            Gait::tetrapod().offsets_cycles()
+        ));
+        let w = Gait::metachronal(WAVE_DUTY, 0.5).unwrap();
+        assert!(approx(w.offsets_cycles(), Gait::wave().offsets_cycles()));
+        assert!(approx(
+            Gait::for_speed(1.0).unwrap().offsets_cycles(),
+            t.offsets_cycles()
+        ));
+        assert!(approx(
+            Gait::for_speed(0.5).unwrap().offsets_cycles(),
+            q.offsets_cycles()
+        ));
+        assert!(approx(
+            Gait::for_speed(0.0).unwrap().offsets_cycles(),
+            w.offsets_cycles()
+        ));
+    }
+
+    #[test]
+    fn speed_gaits_keep_three_feet_down_and_duty_falls_with_speed() {
+        let mut last = 1.0;
+        for i in 0..=100 {
+            let g = Gait::for_speed(i as f32 / 100.0).unwrap();
+            assert!(g.min_feet_down() >= 3, "speed {i}%: {}", g.min_feet_down());
+            assert!(g.duty_factor() <= last);
+            last = g.duty_factor();
+        }
+    }
+
+    #[test]
+    fn bad_custom_gaits_are_errors() {
+        assert!(matches!(
+            Gait::custom(f32::NAN, [0.0; 6]),
+            Err(Error::NonFinite { .. })
+        ));
+        assert!(matches!(
+            Gait::custom(1.2, [0.0; 6]),
+            Err(Error::OutOfRange { .. })
+        ));
+        assert!(matches!(
+            Gait::custom(0.5, [0.0, 0.5, 0.5, 0.0, 0.0, 1.0]),
+            Err(Error::OutOfRange { .. })
+        ));
+        // All legs together: nothing on the ground during swing.
+        assert_eq!(
+            Gait::custom(0.8, [0.0; 6]),
+            Err(Error::TooFewFeetDown { min_feet: 0 })
+        );
+        assert!(Gait::for_speed(1.5).is_err());
+        let g = Gait::custom(0.75, [0.0, 0.5, 0.25, 0.75, 0.5, 0.0]).unwrap();
+        assert!(g.min_feet_down() >= 3);
+    }
+
+    #[test]
+    fn table_columns_follow_the_pattern() {
+        assert_eq!(Gait::tripod().columns_per_cycle(), 2);
+        assert_eq!(Gait::tetrapod().columns_per_cycle(), 3);
+        assert_eq!(Gait::wave().columns_per_cycle(), 6);
+        let w = Gait::wave();
+        // One leg at a time in the wave gait.
+        for c in 0..6 {
+            let t = (c as f32 + 0.5) / 6.0;
+            let n = Leg::ALL
+                .iter()
+                .filter(|l| w.phase_at(**l, t) == Phase::Swing)
+                .count();
+            assert_eq!(n, 1);
+        }
+    }
+}

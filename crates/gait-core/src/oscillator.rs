@@ -1,0 +1,187 @@
+//! Coupled phase oscillators, one per leg (Kuramoto / Ijspeert form).
+//!
+//! Phases are in cycles (0..1). With target offsets `o_i` (a leg's swing
+//! onset delay after LF) each phase obeys
+//!
+//! `dφ_i/dt = f + (k / 5) Σ_{j≠i} sin(2π (φ_j - φ_i - (o_i - o_j)))`
+//!
+//! which is the Ijspeert (2007) network with identical amplitudes, written
+//! in cycles. For identical frequencies and all-to-all coupling the locked
+//! pattern `φ_i = φ_LF - o_i` is reached from almost every initial state.
+//! The coupling term is bounded to ±`max_correction` of `f`, so a phase never
+//! runs backwards and a foot never reverses.
+
+use crate::error::{Error, in_range};
+use crate::leg::LEG_COUNT;
+use crate::math;
+
+/// Six coupled phase oscillators.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Oscillators {
+    phase: [f32; LEG_COUNT],
+    /// Coupling strength `k` (cycles/s).
+    coupling_hz: f32,
+    /// Largest coupling correction as a fraction of the frequency.
+    max_correction: f32,
+}
+
+impl Oscillators {
+    /// Oscillators at initial phases (cycles, any finite value, wrapped) with
+    /// coupling `coupling_hz` in `[0, 100]` cycles/s and a correction bound
+    /// in `[0, 0.9]` of the frequency.
+    pub fn new(
+        phase: [f32; LEG_COUNT],
+        coupling_hz: f32,
+        max_correction: f32,
+    ) -> Result<Self, Error> {
+        for p in phase {
+            in_range("initial phase (cycles)", p, -1e6, 1e6)?;
+        }
+        in_range("coupling (cycles/s)", coupling_hz, 0.0, 100.0)?;
+        in_range("max phase correction", max_correction, 0.0, 0.9)?;
+        Ok(Self {
+            phase: phase.map(math::wrap01),
+            coupling_hz,
+            max_correction,
+        })
+    }
+
+    /// Current phases (cycles, 0..1).
+    pub const fn phases(&self) -> [f32; LEG_COUNT] {
+        self.phase
+    }
+
+    /// Sets one leg's phase (wrapped into 0..1); used for phase resetting by
+    /// sensory events. Indices above 5 are ignored.
+    pub fn set_phase(&mut self, leg: usize, phase: f32) {
+        if let Some(p) = self.phase.get_mut(leg)
+            && phase.is_finite()
+        {
+            *p = math::wrap01(phase);
+        }
+    }
+
+    /// Phase rates (cycles/s) at frequency `frequency_hz` towards `offsets`.
+    pub fn rates(&self, frequency_hz: f32, offsets_cycles: &[f32; LEG_COUNT]) -> [f32; LEG_COUNT] {
+        let mut rate = [frequency_hz; LEG_COUNT];
+        let k = self.coupling_hz / (LEG_COUNT as f32 - 1.0);
+        let bound = self.max_correction * frequency_hz;
+        for (i, r) in rate.iter_mut().enumerate() {
+            let mut sum = 0.0;
+            for j in 0..LEG_COUNT {
+                if i != j {
+                    let err =
+                        self.phase[j] - self.phase[i] - (offsets_cycles[i] - offsets_cycles[j]);
+                    sum += math::sin(math::TAU * err);
+                }
+            }
+            *r += (k * sum).clamp(-bound, bound);
+        }
+        rate
+    }
+
+    /// Advances all phases by `rates · dt_s`; returns which legs wrapped
+    /// past 1 (swing onset). Legs with `hold[i]` do not move.
+    pub fn advance(
+        &mut self,
+        rates: &[f32; LEG_COUNT],
+        dt_s: f32,
+        hold: &[bool; LEG_COUNT],
+    ) -> [bool; LEG_COUNT] {
+        let mut wrapped = [false; LEG_COUNT];
+        for i in 0..LEG_COUNT {
+            if !hold[i] {
+                let p = self.phase[i] + rates[i] * dt_s;
+                wrapped[i] = p >= 1.0;
+                self.phase[i] = math::wrap01(p);
+            }
+        }
+        wrapped
+    }
+
+    /// One Euler step at `frequency_hz` towards `offsets` (oscillators only,
+    /// nothing held). `dt_s` must be in (0, 0.1] s and the frequency in
+    /// (0, 50] Hz.
+    pub fn step(
+        &mut self,
+        dt_s: f32,
+        frequency_hz: f32,
+        offsets_cycles: &[f32; LEG_COUNT],
+    ) -> Result<[bool; LEG_COUNT], Error> {
+        in_range("time step (s)", dt_s, 1e-7, 0.1)?;
+        in_range("frequency (Hz)", frequency_hz, 1e-3, 50.0)?;
+        for o in offsets_cycles {
+            in_range("gait offset (cycles)", *o, -1e6, 1e6)?;
+        }
+        let rates = self.rates(frequency_hz, offsets_cycles);
+        Ok(self.advance(&rates, dt_s, &[false; LEG_COUNT]))
+    }
+
+    /// Largest deviation (cycles) of the current relative phases from the
+    /// pattern `offsets`: 0 when locked.
+    pub fn offset_error(&self, offsets_cycles: &[f32; LEG_COUNT]) -> f32 {
+        // Compare every leg against leg 0 so the result is independent of
+        // which leg is the reference.
+        let mut worst = 0.0f32;
+        for i in 1..LEG_COUNT {
+            let want = offsets_cycles[0] - offsets_cycles[i];
+            let have = self.phase[i] - self.phase[0];
+            worst = worst.max(math::abs(math::wrap_half(have - want)));
+        }
+        worst
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gait::Gait;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// From random initial phases the network locks onto each gait's
+        /// offsets.
+        #[test]
+        fn offsets_are_reached_from_random_initial_phases(
+            p in proptest::array::uniform6(0.0f32..1.0),
+            which in 0usize..3,
+        ) {
+            let gait = [Gait::tripod(), Gait::tetrapod(), Gait::wave()][which];
+            let offsets = gait.offsets_cycles();
+            let mut osc = Oscillators::new(p, 1.0, 0.5).unwrap();
+            // 30 s at 1 Hz and dt 5 ms.
+            for _ in 0..6000 {
+                osc.step(0.005, 1.0, &offsets).unwrap();
+            }
+            prop_assert!(osc.offset_error(&offsets) < 0.01, "error {}", osc.offset_error(&offsets));
+        }
+    }
+
+    #[test]
+    fn frequency_is_kept_once_locked_and_phase_never_runs_backwards() {
+        let offsets = Gait::tripod().offsets_cycles();
+        let start = [0.9, 0.1, 0.7, 0.3, 0.5, 0.0];
+        let mut osc = Oscillators::new(start, 2.0, 0.5).unwrap();
+        for _ in 0..10_000 {
+            let rates = osc.rates(1.5, &offsets);
+            assert!(rates.iter().all(|r| *r >= 0.75 - 1e-6 && *r <= 2.25 + 1e-6));
+            osc.step(0.002, 1.5, &offsets).unwrap();
+        }
+        let rates = osc.rates(1.5, &offsets);
+        assert!(rates.iter().all(|r| (r - 1.5).abs() < 1e-3), "{rates:?}");
+    }
+
+    #[test]
+    fn bad_parameters_are_errors() {
+        assert!(Oscillators::new([f32::NAN; 6], 1.0, 0.5).is_err());
+        assert!(Oscillators::new([0.0; 6], -1.0, 0.5).is_err());
+        let mut osc = Oscillators::new([0.0; 6], 1.0, 0.5).unwrap();
+        assert!(osc.step(f32::INFINITY, 1.0, &[0.0; 6]).is_err());
+        assert!(osc.step(0.01, 0.0, &[0.0; 6]).is_err());
+        assert!(osc.step(0.01, 1.0, &[f32::NAN; 6]).is_err());
+    }
+}
