@@ -1,0 +1,404 @@
+//! Robot description: a URDF parsed with urdf-rs, checked, and the leg geometry
+//! that gait-core needs read out of it, so the gait and the body agree.
+
+use std::path::Path;
+
+use rapier3d::math::{Pose, Rotation, Vector};
+use rapier3d_urdf::urdf_rs;
+
+use crate::SimError;
+
+/// Leg names in the paper's order (index 0..5 everywhere).
+pub const LEG_NAMES: [&str; 6] = ["LH", "RH", "LM", "RM", "LF", "RF"];
+/// Joint roles in a leg, in the order coxa, femur, tibia (the paper's TC, CTr, FTi).
+pub const JOINT_ROLES: [&str; 3] = ["coxa", "femur", "tibia"];
+
+/// Which URDF joint drives which leg joint, and which collision is the foot.
+///
+/// The default follows the project's naming convention (`lf_coxa_joint`, ...);
+/// other robots override the names.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointMapping {
+    /// `[leg][role]` URDF joint names, legs in the paper's order, roles coxa, femur, tibia.
+    pub joints: [[String; 3]; 6],
+}
+
+impl Default for JointMapping {
+    fn default() -> Self {
+        Self::by_convention("", "_joint")
+    }
+}
+
+impl JointMapping {
+    /// Names `{prefix}{leg}_{role}{suffix}` with `leg` lower-case (`lh`, ...) and `role`
+    /// `coxa`, `femur`, `tibia`.
+    pub fn by_convention(prefix: &str, suffix: &str) -> Self {
+        let joints = std::array::from_fn(|leg| {
+            std::array::from_fn(|role| {
+                format!(
+                    "{prefix}{}_{}{suffix}",
+                    LEG_NAMES[leg].to_lowercase(),
+                    JOINT_ROLES[role]
+                )
+            })
+        });
+        Self { joints }
+    }
+}
+
+/// One leg's geometry and joint properties, read from the URDF.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LegGeometry {
+    /// Coxa joint position in the base frame (x forward, y left, z up), metres.
+    pub body_from_coxa_m: [f32; 3],
+    /// Yaw of the coxa mount in the base frame, radians (the leg points along it at coxa 0).
+    pub mount_yaw_rad: f32,
+    /// Coxa, femur and tibia lengths (joint to joint, tibia to the foot centre), metres.
+    pub segment_lengths_m: [f32; 3],
+    /// `[lower, upper]` limits per joint, radians, in the project's sign convention.
+    pub limits_rad: [[f32; 2]; 3],
+    /// Torque cap per joint from the URDF effort, N·m.
+    pub effort_nm: [f32; 3],
+    /// Velocity limit per joint from the URDF, rad/s.
+    pub velocity_rad_s: [f32; 3],
+    /// +1 if the URDF axis points along the convention's axis (z, y, y), -1 if opposite.
+    pub axis_sign: [f32; 3],
+    /// Radius of the foot sphere, metres.
+    pub foot_radius_m: f32,
+}
+
+/// A checked robot description: the URDF plus the geometry read from it.
+#[derive(Debug, Clone)]
+pub struct RobotDescription {
+    /// The parsed URDF.
+    pub urdf: urdf_rs::Robot,
+    /// The mapping used.
+    pub mapping: JointMapping,
+    /// Per-leg geometry, in the paper's leg order.
+    pub legs: [LegGeometry; 6],
+    /// Name of the root (base) link.
+    pub base_link: String,
+    /// Names of the tibia links, per leg.
+    pub tibia_links: [String; 6],
+    /// Index of the foot collision within each tibia link's `<collision>` list.
+    pub foot_collision_index: [usize; 6],
+    /// Total mass of all links, kg.
+    pub total_mass_kg: f32,
+    /// Body length along x (the base link's collision box, else the mount span), metres.
+    pub body_length_m: f32,
+}
+
+/// The project's robot, `assets/hexapod.urdf`, embedded at compile time.
+pub const HEXAPOD_URDF: &str = include_str!("../../../assets/hexapod.urdf");
+
+fn urdf_pose(p: &urdf_rs::Pose) -> Pose {
+    let [r, pi, y] = p.rpy.0;
+    // URDF rpy is fixed-axis roll, pitch, yaw: R = Rz(yaw) Ry(pitch) Rx(roll).
+    let rot = Rotation::from_rotation_z(y as f32)
+        * Rotation::from_rotation_y(pi as f32)
+        * Rotation::from_rotation_x(r as f32);
+    Pose::from_parts(
+        Vector::new(p.xyz.0[0] as f32, p.xyz.0[1] as f32, p.xyz.0[2] as f32),
+        rot,
+    )
+}
+
+impl RobotDescription {
+    /// Our own hexapod (`assets/hexapod.urdf`) with the default mapping.
+    pub fn hexapod() -> Result<Self, SimError> {
+        Self::from_urdf_str(HEXAPOD_URDF, JointMapping::default())
+    }
+
+    /// Reads and checks a URDF file.
+    pub fn from_urdf_file(path: &Path, mapping: JointMapping) -> Result<Self, SimError> {
+        let xml = std::fs::read_to_string(path).map_err(|source| SimError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        Self::from_urdf_str(&xml, mapping)
+    }
+
+    /// Parses and checks URDF text: every leg joint present, revolute, chained
+    /// coxa -> femur -> tibia, straight at zero, with valid limits; positive masses; a foot.
+    pub fn from_urdf_str(xml: &str, mapping: JointMapping) -> Result<Self, SimError> {
+        let urdf =
+            urdf_rs::read_from_string(xml).map_err(|e| SimError::UrdfParse(e.to_string()))?;
+        if urdf.links.is_empty() {
+            return Err(SimError::UrdfParse("the robot has no links".into()));
+        }
+        let mut total_mass_kg = 0.0f32;
+        for link in &urdf.links {
+            let m = link.inertial.mass.value;
+            let empty = link.visual.is_empty() && link.collision.is_empty();
+            // A frame-only link (no geometry) may have no mass; anything physical must.
+            if !m.is_finite() || m < 0.0 || (m == 0.0 && !empty) {
+                return Err(SimError::BadMass {
+                    link: link.name.clone(),
+                    mass_kg: m,
+                });
+            }
+            total_mass_kg += m as f32;
+        }
+        let base_link = root_link(&urdf)?;
+        let mut legs = Vec::with_capacity(6);
+        let mut tibia_links: Vec<String> = Vec::with_capacity(6);
+        let mut foot_collision_index = [0usize; 6];
+        for (leg, names) in mapping.joints.iter().enumerate() {
+            let (geom, tibia_link, foot_idx) = read_leg(&urdf, &base_link, leg, names)?;
+            legs.push(geom);
+            tibia_links.push(tibia_link);
+            foot_collision_index[leg] = foot_idx;
+        }
+        let base = urdf.links.iter().find(|l| l.name == base_link);
+        let box_len = base.and_then(|l| {
+            l.collision.iter().find_map(|c| match c.geometry {
+                urdf_rs::Geometry::Box { ref size } => Some(size.0[0] as f32),
+                _ => None,
+            })
+        });
+        let body_length_m = box_len.unwrap_or_else(|| {
+            let xs = legs.iter().map(|l| l.body_from_coxa_m[0]);
+            let (lo, hi) = xs.fold((f32::MAX, f32::MIN), |(a, b), x| (a.min(x), b.max(x)));
+            hi - lo
+        });
+        Ok(Self {
+            urdf,
+            mapping,
+            legs: legs.try_into().expect("six legs"),
+            base_link,
+            tibia_links: tibia_links.try_into().expect("six legs"),
+            foot_collision_index,
+            total_mass_kg,
+            body_length_m,
+        })
+    }
+}
+
+fn root_link(urdf: &urdf_rs::Robot) -> Result<String, SimError> {
+    let roots: Vec<&str> = urdf
+        .links
+        .iter()
+        .map(|l| l.name.as_str())
+        .filter(|n| !urdf.joints.iter().any(|j| j.child.link == *n))
+        .collect();
+    match roots.as_slice() {
+        [one] => Ok((*one).to_owned()),
+        _ => Err(SimError::UrdfParse(format!(
+            "expected exactly one root link, found {roots:?}"
+        ))),
+    }
+}
+
+/// Pose of `link`'s frame in the root frame at the zero configuration.
+fn root_from_link(urdf: &urdf_rs::Robot, link: &str) -> Result<Pose, SimError> {
+    let mut pose = Pose::IDENTITY;
+    let mut current = link.to_owned();
+    for _ in 0..=urdf.joints.len() {
+        match urdf.joints.iter().find(|j| j.child.link == current) {
+            None => return Ok(pose),
+            Some(j) => {
+                pose = urdf_pose(&j.origin) * pose;
+                current = j.parent.link.clone();
+            }
+        }
+    }
+    Err(SimError::UrdfParse("the joint graph has a cycle".into()))
+}
+
+fn unit_axis(j: &urdf_rs::Joint) -> Result<Vector, SimError> {
+    let a = j.axis.xyz.0;
+    let v = Vector::new(a[0] as f32, a[1] as f32, a[2] as f32);
+    let n = v.length();
+    if !n.is_finite() || n < 1e-6 {
+        return Err(SimError::BadJoint {
+            joint: j.name.clone(),
+            found: format!("axis {a:?}"),
+        });
+    }
+    Ok(v / n)
+}
+
+fn read_leg(
+    urdf: &urdf_rs::Robot,
+    base_link: &str,
+    leg: usize,
+    names: &[String; 3],
+) -> Result<(LegGeometry, String, usize), SimError> {
+    let leg_name = LEG_NAMES[leg];
+    let mut joints = Vec::with_capacity(3);
+    for (role, name) in names.iter().enumerate() {
+        let j = urdf
+            .joints
+            .iter()
+            .find(|j| &j.name == name)
+            .ok_or_else(|| SimError::MissingJoint {
+                leg: leg_name,
+                role: JOINT_ROLES[role],
+                joint: name.clone(),
+            })?;
+        if j.joint_type != urdf_rs::JointType::Revolute {
+            return Err(SimError::BadJoint {
+                joint: name.clone(),
+                found: format!("type {:?}", j.joint_type),
+            });
+        }
+        joints.push(j);
+    }
+    let chain_err = |what: String| SimError::BadLegChain {
+        leg: leg_name,
+        what,
+    };
+    for k in 1..3 {
+        if joints[k].parent.link != joints[k - 1].child.link {
+            return Err(chain_err(format!(
+                "joint `{}` must hang from `{}`, the child of `{}`",
+                joints[k].name,
+                joints[k - 1].child.link,
+                joints[k - 1].name
+            )));
+        }
+    }
+    // The mount: pose of the coxa joint frame in the base frame.
+    let base_from_parent = root_from_link(urdf, &joints[0].parent.link)?;
+    if root_of(urdf, &joints[0].parent.link) != base_link {
+        return Err(chain_err("coxa joint is not attached to the base".into()));
+    }
+    let base_from_coxa = base_from_parent * urdf_pose(&joints[0].origin);
+    let up = base_from_coxa.rotation * Vector::Z;
+    if up.dot(Vector::Z) < 0.999 {
+        return Err(chain_err(
+            "the coxa frame must only be yawed relative to the base (z up)".into(),
+        ));
+    }
+    let x_axis = base_from_coxa.rotation * Vector::X;
+    let mount_yaw_rad = x_axis.y.atan2(x_axis.x);
+    // Axis signs: coxa about z, femur and tibia about y, in their own frames.
+    let expected = [Vector::Z, Vector::Y, Vector::Y];
+    let mut axis_sign = [1.0f32; 3];
+    for k in 0..3 {
+        let a = unit_axis(joints[k])?;
+        let d = a.dot(expected[k]);
+        if d.abs() < 0.999 {
+            return Err(SimError::BadJoint {
+                joint: joints[k].name.clone(),
+                found: format!(
+                    "axis {:?}, expected ±{:?} for a {} joint",
+                    joints[k].axis.xyz.0, expected[k], JOINT_ROLES[k]
+                ),
+            });
+        }
+        axis_sign[k] = d.signum();
+    }
+    // Segment lengths: the next joint (or the foot) must lie on the link's x axis,
+    // and child frames must not be rotated, so that all-zero is a straight leg.
+    let mut segment_lengths_m = [0.0f32; 3];
+    for k in 1..3 {
+        let o = urdf_pose(&joints[k].origin);
+        check_on_x_axis(leg_name, &joints[k].name, o)?;
+        segment_lengths_m[k - 1] = o.translation.x;
+    }
+    let tibia_link_name = joints[2].child.link.clone();
+    let tibia = urdf
+        .links
+        .iter()
+        .find(|l| l.name == tibia_link_name)
+        .ok_or_else(|| chain_err(format!("link `{tibia_link_name}` is missing")))?;
+    let foot = tibia
+        .collision
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| matches!(c.geometry, urdf_rs::Geometry::Sphere { .. }))
+        .max_by_key(|(_, c)| {
+            let named = c
+                .name
+                .as_deref()
+                .is_some_and(|n| n.to_lowercase().contains("foot"));
+            (named, (c.origin.xyz.0[0] * 1e6) as i64)
+        });
+    let (foot_idx, foot) = foot.ok_or_else(|| SimError::MissingFoot {
+        leg: leg_name,
+        link: tibia_link_name.clone(),
+    })?;
+    let foot_radius_m = match foot.geometry {
+        urdf_rs::Geometry::Sphere { radius } => radius as f32,
+        _ => unreachable!("filtered to spheres"),
+    };
+    let foot_pose = urdf_pose(&foot.origin);
+    check_on_x_axis(leg_name, "foot collision", foot_pose)?;
+    segment_lengths_m[2] = foot_pose.translation.x;
+    let mut limits_rad = [[0.0f32; 2]; 3];
+    let mut effort_nm = [0.0f32; 3];
+    let mut velocity_rad_s = [0.0f32; 3];
+    for k in 0..3 {
+        let l = &joints[k].limit;
+        let bad = |what: String| SimError::BadLimit {
+            joint: joints[k].name.clone(),
+            what,
+        };
+        if !(l.lower.is_finite() && l.upper.is_finite() && l.lower < l.upper) {
+            return Err(bad(format!("lower {} upper {}", l.lower, l.upper)));
+        }
+        if !(l.effort.is_finite() && l.effort > 0.0) {
+            return Err(bad(format!("effort {}", l.effort)));
+        }
+        if !(l.velocity.is_finite() && l.velocity > 0.0) {
+            return Err(bad(format!("velocity {}", l.velocity)));
+        }
+        let (lo, hi) = if axis_sign[k] > 0.0 {
+            (l.lower, l.upper)
+        } else {
+            (-l.upper, -l.lower)
+        };
+        limits_rad[k] = [lo as f32, hi as f32];
+        effort_nm[k] = l.effort as f32;
+        velocity_rad_s[k] = l.velocity as f32;
+    }
+    for (k, len) in segment_lengths_m.iter().enumerate() {
+        if !len.is_finite() || *len <= 0.0 {
+            return Err(chain_err(format!(
+                "{} length {len} m must be positive",
+                JOINT_ROLES[k]
+            )));
+        }
+    }
+    Ok((
+        LegGeometry {
+            body_from_coxa_m: base_from_coxa.translation.to_array(),
+            mount_yaw_rad,
+            segment_lengths_m,
+            limits_rad,
+            effort_nm,
+            velocity_rad_s,
+            axis_sign,
+            foot_radius_m,
+        },
+        tibia_link_name,
+        foot_idx,
+    ))
+}
+
+fn root_of(urdf: &urdf_rs::Robot, link: &str) -> String {
+    let mut current = link.to_owned();
+    for _ in 0..=urdf.joints.len() {
+        match urdf.joints.iter().find(|j| j.child.link == current) {
+            None => break,
+            Some(j) => current = j.parent.link.clone(),
+        }
+    }
+    current
+}
+
+fn check_on_x_axis(leg: &'static str, what: &str, pose: Pose) -> Result<(), SimError> {
+    let t = pose.translation;
+    let straight = (pose.rotation * Vector::X).dot(Vector::X) > 0.9999;
+    if t.y.abs() > 1e-4 || t.z.abs() > 1e-4 || !straight {
+        return Err(SimError::BadLegChain {
+            leg,
+            what: format!(
+                "`{what}` must sit on the parent link's x axis, unrotated (so all-zero is a straight leg), found xyz {:?}",
+                t.to_array()
+            ),
+        });
+    }
+    Ok(())
+}

@@ -1,0 +1,138 @@
+//! URDF loading: the shipped robot's geometry and the typed errors for bad files.
+
+use sim_rapier::robot::HEXAPOD_URDF;
+use sim_rapier::{JointMapping, RobotDescription, SimError};
+
+fn load(xml: &str) -> Result<RobotDescription, SimError> {
+    RobotDescription::from_urdf_str(xml, JointMapping::default())
+}
+
+#[test]
+fn shipped_urdf_has_phantomx_geometry() {
+    let d = RobotDescription::hexapod().unwrap();
+    let expected_mounts = [
+        (-0.120, 0.060, 135.0f32),
+        (-0.120, -0.060, -135.0),
+        (0.0, 0.100, 90.0),
+        (0.0, -0.100, -90.0),
+        (0.120, 0.060, 45.0),
+        (0.120, -0.060, -45.0),
+    ];
+    for (leg, (x, y, yaw_deg)) in d.legs.iter().zip(expected_mounts) {
+        assert!((leg.body_from_coxa_m[0] - x).abs() < 1e-6);
+        assert!((leg.body_from_coxa_m[1] - y).abs() < 1e-6);
+        assert!((leg.mount_yaw_rad.to_degrees() - yaw_deg).abs() < 1e-3);
+        for (got, want) in leg.segment_lengths_m.iter().zip([0.052, 0.065, 0.133]) {
+            assert!((got - want).abs() < 1e-6, "{got} vs {want}");
+        }
+        assert_eq!(leg.axis_sign, [1.0; 3]);
+        assert_eq!(leg.effort_nm, [1.5; 3]);
+        assert!(leg.limits_rad.iter().all(|[lo, hi]| lo < hi));
+    }
+    assert!((d.total_mass_kg - 2.02).abs() < 1e-3, "{}", d.total_mass_kg);
+    assert!((d.body_length_m - 0.25).abs() < 1e-6);
+}
+
+#[test]
+fn mapping_overrides_the_naming_convention() {
+    let mut renamed = HEXAPOD_URDF.replace("_joint\"", "_j\"");
+    for leg in ["lh", "rh", "lm", "rm", "lf", "rf"] {
+        renamed = renamed.replace(&format!("\"{leg}_"), &format!("\"my_{leg}_"));
+    }
+    let e = load(&renamed);
+    assert!(matches!(e, Err(SimError::MissingJoint { .. })), "{e:?}");
+    let d = RobotDescription::from_urdf_str(&renamed, JointMapping::by_convention("my_", "_j"));
+    assert!(d.is_ok(), "{d:?}");
+}
+
+#[test]
+fn malformed_urdf_is_a_parse_error() {
+    assert!(matches!(
+        load("this is not xml"),
+        Err(SimError::UrdfParse(_))
+    ));
+    assert!(matches!(
+        load("<robot name=\"x\"><link name=\"a\">"),
+        Err(SimError::UrdfParse(_))
+    ));
+}
+
+#[test]
+fn truncated_urdf_is_a_parse_error() {
+    let cut = &HEXAPOD_URDF[..HEXAPOD_URDF.len() / 2];
+    let e = load(cut).unwrap_err();
+    assert!(matches!(e, SimError::UrdfParse(_)), "{e}");
+}
+
+#[test]
+fn missing_leg_joint_names_the_joint() {
+    let xml = HEXAPOD_URDF.replace("\"rm_femur_joint\"", "\"rm_femur_renamed\"");
+    match load(&xml) {
+        Err(SimError::MissingJoint { leg, role, joint }) => {
+            assert_eq!(
+                (leg, role, joint.as_str()),
+                ("RM", "femur", "rm_femur_joint")
+            );
+        }
+        other => panic!("expected MissingJoint, got {other:?}"),
+    }
+}
+
+#[test]
+fn zero_or_negative_mass_names_the_link() {
+    for bad in ["0", "-0.065"] {
+        let xml = HEXAPOD_URDF.replacen(
+            "<mass value=\"0.065\"/>",
+            &format!("<mass value=\"{bad}\"/>"),
+            1,
+        );
+        match load(&xml) {
+            Err(SimError::BadMass { link, .. }) => assert_eq!(link, "lh_femur"),
+            other => panic!("expected BadMass, got {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn non_revolute_leg_joint_is_rejected() {
+    let xml = HEXAPOD_URDF.replacen(
+        "<joint name=\"lf_tibia_joint\" type=\"revolute\">",
+        "<joint name=\"lf_tibia_joint\" type=\"fixed\">",
+        1,
+    );
+    assert!(
+        matches!(load(&xml), Err(SimError::BadJoint { joint, .. }) if joint == "lf_tibia_joint")
+    );
+}
+
+#[test]
+fn inverted_limits_are_rejected() {
+    let xml = HEXAPOD_URDF.replacen(
+        "lower=\"-1.3\" upper=\"1.3\"",
+        "lower=\"1.3\" upper=\"-1.3\"",
+        1,
+    );
+    assert!(matches!(load(&xml), Err(SimError::BadLimit { .. })));
+}
+
+#[test]
+fn tibia_without_foot_is_rejected() {
+    let xml = HEXAPOD_URDF.replacen(
+        "<sphere radius=\"0.012\"/></geometry>\n    </collision>",
+        "<box size=\"0.01 0.01 0.01\"/></geometry>\n    </collision>",
+        1,
+    );
+    assert!(matches!(
+        load(&xml),
+        Err(SimError::MissingFoot { leg: "LH", .. })
+    ));
+}
+
+#[test]
+fn missing_file_is_an_io_error() {
+    let e = RobotDescription::from_urdf_file(
+        "/nonexistent/robot.urdf".as_ref(),
+        JointMapping::default(),
+    );
+    assert!(matches!(e, Err(SimError::Io { .. })));
+}
