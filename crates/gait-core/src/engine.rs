@@ -32,6 +32,10 @@ use crate::math;
 use crate::oscillator::Oscillators;
 use crate::trajectory;
 
+/// A stance foot this far from its neutral point (as a fraction of the
+/// workspace radius `max_stride_m`), moving outward, lifts off at once.
+const PEP_FRACTION: f32 = 0.85;
+
 /// Largest accepted time step (s).
 pub const MAX_DT_S: f32 = 0.05;
 
@@ -68,6 +72,9 @@ pub struct EngineConfig {
     pub max_stride_m: f32,
     /// Slowest stepping frequency (Hz), also used when standing still.
     pub min_frequency_hz: f32,
+    /// Largest change of the stepping frequency (Hz per second), so that
+    /// touch-down targets never jump when the mode or speed changes.
+    pub max_frequency_rate_hz_s: f32,
     /// Speed-driven mode: the swing duration (s) held constant as speed
     /// changes, as in insects (stance carries the speed change).
     pub swing_duration_s: f32,
@@ -89,10 +96,11 @@ impl Default for EngineConfig {
             geometry: RobotGeometry::phantomx(),
             mode: GaitMode::Fixed(Gait::tripod()),
             stand_height_m: 0.09,
-            foot_radius_m: 0.14,
+            foot_radius_m: 0.15,
             lift_height_m: 0.038,
             max_stride_m: 0.06,
             min_frequency_hz: 0.8,
+            max_frequency_rate_hz_s: 3.0,
             swing_duration_s: 0.2,
             limits: CommandLimits::default(),
             coupling_hz: 1.0,
@@ -113,8 +121,9 @@ impl EngineConfig {
     }
 
     /// Checks every parameter and that every foot can reach its whole
-    /// workspace (a disc of radius `max_stride_m` around its neutral point,
-    /// on the ground and lifted).
+    /// workspace: a disc of radius `max_stride_m` around its neutral point on
+    /// the ground (stance feet never leave it) and every swing from its edge
+    /// to a touch-down point.
     pub fn validate(&self) -> Result<(), Error> {
         self.geometry.validate()?;
         self.limits.validate()?;
@@ -123,6 +132,12 @@ impl EngineConfig {
         in_range("lift height (m)", self.lift_height_m, 0.0, 10.0)?;
         in_range("max stride (m)", self.max_stride_m, 1e-3, 10.0)?;
         in_range("min frequency (Hz)", self.min_frequency_hz, 0.01, 20.0)?;
+        in_range(
+            "frequency rate (Hz/s)",
+            self.max_frequency_rate_hz_s,
+            0.01,
+            1e4,
+        )?;
         in_range("swing duration (s)", self.swing_duration_s, 0.01, 10.0)?;
         in_range("coupling (cycles/s)", self.coupling_hz, 0.0, 100.0)?;
         in_range("max phase correction", self.max_phase_correction, 0.0, 0.9)?;
@@ -142,15 +157,12 @@ impl EngineConfig {
                 let r = self.max_stride_m;
                 let edge = [n[0] + r * c, n[1] + r * s, n[2]];
                 self.geometry.inverse(leg, edge)?;
-                let half = [n[0] + 0.5 * r * c, n[1] + 0.5 * r * s, n[2]];
+                // Swing from the edge of the workspace to the farthest
+                // touch-down point on the other side.
                 let opposite = [n[0] - 0.5 * r * c, n[1] - 0.5 * r * s, n[2]];
-                for i in 1..10 {
-                    let p = trajectory::swing_point(
-                        half,
-                        opposite,
-                        self.lift_height_m,
-                        i as f32 / 10.0,
-                    );
+                for i in 1..20 {
+                    let u = i as f32 / 20.0;
+                    let p = trajectory::swing_point(edge, opposite, self.lift_height_m, u);
                     self.geometry.inverse(leg, p)?;
                 }
             }
@@ -389,8 +401,10 @@ impl GaitEngine {
         let cfg = &self.config;
         let mut st = self.state;
 
-        // Body velocity within the acceleration limits.
-        st.velocity = cfg.limits.slew(&st.velocity, &inputs.command, dt_s);
+        // Body velocity within the acceleration limits, and slow enough that
+        // every stance foot can still brake before the edge of its workspace.
+        let target = self.reserve_limited(&inputs.command);
+        st.velocity = cfg.limits.slew(&st.velocity, &target, dt_s);
         let v = st.velocity;
 
         // Gait in effect.
@@ -418,7 +432,10 @@ impl GaitEngine {
             GaitMode::Fixed(_) => cfg.min_frequency_hz,
             GaitMode::SpeedDriven => cfg.min_frequency_hz.max(swing_frac / cfg.swing_duration_s),
         };
-        let frequency_hz = base_hz.max(fastest * duty / cfg.max_stride_m);
+        let wanted_hz = base_hz.max(fastest * duty / cfg.max_stride_m);
+        let max_df = cfg.max_frequency_rate_hz_s * dt_s;
+        let last_hz = self.output.frequency_hz;
+        let frequency_hz = last_hz + (wanted_hz - last_hz).clamp(-max_df, max_df);
         let stance_s = duty / frequency_hz;
 
         if let Some(t) = &mut st.transition {
@@ -463,9 +480,21 @@ impl GaitEngine {
         let mut lifted = [false; LEG_COUNT];
         let mut on_ground = st.legs.iter().filter(|l| l.stance).count();
         let max_delay_s = cfg.max_liftoff_delay_cycles / frequency_hz;
+        let mut pep_reset = [false; LEG_COUNT];
         for leg in Leg::ALL {
             let i = leg.index();
-            if !st.legs[i].stance || proposed[i] < 1.0 {
+            if !st.legs[i].stance {
+                continue;
+            }
+            // Posterior extreme position (Cruse): a foot far out along its
+            // stance motion lifts now, whatever its phase.
+            let n = self.neutral_m[i];
+            let (px, py) = (st.legs[i].foot_m[0] - n[0], st.legs[i].foot_m[1] - n[1]);
+            let outward = px * ground_v[i][0] + py * ground_v[i][1] > 0.0;
+            let at_pep = outward
+                && px * px + py * py
+                    >= (PEP_FRACTION * cfg.max_stride_m) * (PEP_FRACTION * cfg.max_stride_m);
+            if proposed[i] < 1.0 && !at_pep {
                 continue;
             }
             let feet_ok = on_ground > min_feet as usize;
@@ -479,23 +508,57 @@ impl GaitEngine {
                 down && loaded
             });
             let timed_out = st.legs[i].held_s >= max_delay_s;
-            if feet_ok && (neighbours_ok || timed_out) {
+            if feet_ok && (neighbours_ok || timed_out || at_pep) {
                 lifted[i] = true;
                 on_ground -= 1;
                 let l = &mut st.legs[i];
                 l.stance = false;
                 l.held_s = 0.0;
                 l.swing_start_m = l.foot_m;
-                l.swing_u = math::wrap01(proposed[i]) / swing_frac;
-            } else {
+                if proposed[i] >= 1.0 {
+                    l.swing_u = math::wrap01(proposed[i]) / swing_frac;
+                } else {
+                    l.swing_u = 0.0;
+                    pep_reset[i] = true;
+                }
+            } else if proposed[i] >= 1.0 {
                 hold[i] = true;
                 st.legs[i].held_s += dt_s;
             }
         }
         st.osc.advance(&rates, dt_s, &hold);
+        for (i, reset) in pep_reset.iter().enumerate() {
+            if *reset {
+                st.osc.set_phase(i, 0.0);
+            }
+        }
         for (i, reset) in reset_to_stance.iter().enumerate() {
             if *reset && st.osc.phases()[i] < swing_frac {
                 st.osc.set_phase(i, swing_frac);
+            }
+        }
+
+        // Workspace governor: the body moves only as fast as the stance feet
+        // can follow without leaving their workspace discs (a leg held in
+        // stance by a gate would otherwise walk out of reach). All stance
+        // feet move by the same fraction, so none slips.
+        let mut k = 1.0f32;
+        for (i, leg) in st.legs.iter().enumerate() {
+            if leg.stance && !lifted[i] {
+                let n = self.neutral_m[i];
+                let (px, py) = (leg.foot_m[0] - n[0], leg.foot_m[1] - n[1]);
+                let (dx, dy) = (ground_v[i][0] * dt_s, ground_v[i][1] * dt_s);
+                k = k.min(fraction_inside(px, py, dx, dy, cfg.max_stride_m));
+            }
+        }
+        if k < 1.0 {
+            st.velocity = BodyCommand {
+                vx_m_s: v.vx_m_s * k,
+                vy_m_s: v.vy_m_s * k,
+                yaw_rate_rad_s: v.yaw_rate_rad_s * k,
+            };
+            for gv in &mut ground_v {
+                *gv = [gv[0] * k, gv[1] * k];
             }
         }
 
@@ -531,13 +594,71 @@ impl GaitEngine {
                 cfg.geometry.inverse(leg, out.foot_body_m[leg.index()])?;
         }
         out.phase = phases;
-        out.velocity = v;
+        out.velocity = st.velocity;
         out.frequency_hz = frequency_hz;
         out.duty_factor = duty;
         st.gait = gait;
         self.state = st;
         self.output = out;
         Ok(&self.output)
+    }
+
+    /// The command scaled down (direction kept) so that each stance foot,
+    /// moving with the ground, stays inside its workspace disc: either it
+    /// reaches its next lift-off before the edge (`speed <= room / t_left`)
+    /// or it could still be braked at the acceleration limits
+    /// (`speed <= sqrt(a room)`, half the kinematic bound `sqrt(2 a room)`
+    /// to leave room for discretisation). A leg already held by a gate can
+    /// count only on braking.
+    fn reserve_limited(&self, command: &BodyCommand) -> BodyCommand {
+        let cfg = &self.config;
+        let r = cfg.max_stride_m;
+        let f = self.output.frequency_hz.max(cfg.min_frequency_hz);
+        let phases = self.state.osc.phases();
+        let rates = self.state.osc.rates(f, &self.state.gait.offsets_cycles());
+        let mut scale = 1.0f32;
+        for (i, leg) in self.state.legs.iter().enumerate() {
+            if !leg.stance {
+                continue;
+            }
+            let n = self.neutral_m[i];
+            let gv = command.ground_velocity_at(n);
+            let speed = math::hypot(gv[0], gv[1]);
+            if speed < 1e-6 {
+                continue;
+            }
+            let (ux, uy) = (gv[0] / speed, gv[1] / speed);
+            let (px, py) = (leg.foot_m[0] - n[0], leg.foot_m[1] - n[1]);
+            let pu = px * ux + py * uy;
+            let c = px * px + py * py - r * r;
+            let room_m = if c >= 0.0 {
+                0.0
+            } else {
+                -pu + math::sqrt(pu * pu - c)
+            };
+            // The linear and yaw parts slew independently; the foot can
+            // count only on the slower of the two decelerations.
+            let accel = cfg
+                .limits
+                .max_accel_m_s2
+                .min(cfg.limits.max_yaw_accel_rad_s2 * math::hypot(n[0], n[1]));
+            let brake = math::sqrt(accel * room_m);
+            let allowed = if leg.held_s > 0.0 {
+                brake
+            } else {
+                // Time to this leg's lift-off at its current phase rate
+                // (coupling may slow a leg down to find its offset).
+                // A margin of 1.5 covers the frequency falling meanwhile.
+                let t_left_s = 1.5 * (1.0 - phases[i]) / rates[i].max(1e-3) + 0.05;
+                brake.max(room_m / t_left_s)
+            };
+            scale = scale.min(allowed / speed);
+        }
+        BodyCommand {
+            vx_m_s: command.vx_m_s * scale,
+            vy_m_s: command.vy_m_s * scale,
+            yaw_rate_rad_s: command.yaw_rate_rad_s * scale,
+        }
     }
 
     /// Where a swinging foot will touch down: ahead of its neutral point by
@@ -557,3 +678,26 @@ impl GaitEngine {
         ]
     }
 }
+
+/// Largest `k` in [0, 1] with |p + k·d| <= r (p already inside or on the
+/// circle); 0 if p is outside and d does not point back in.
+fn fraction_inside(px: f32, py: f32, dx: f32, dy: f32, r: f32) -> f32 {
+    let (ex, ey) = (px + dx, py + dy);
+    if ex * ex + ey * ey <= r * r {
+        return 1.0;
+    }
+    // Solve |p + k d|² = r²: a k² + b k + c = 0 with c <= 0 when p is inside.
+    let a = dx * dx + dy * dy;
+    let b = 2.0 * (px * dx + py * dy);
+    let c = px * px + py * py - r * r;
+    if a <= 0.0 || c > 0.0 {
+        // Already outside (only through rounding): allow inward motion only.
+        return if b < 0.0 { 1.0 } else { 0.0 };
+    }
+    let disc = b * b - 4.0 * a * c;
+    ((-b + math::sqrt(disc.max(0.0))) / (2.0 * a)).clamp(0.0, 1.0)
+}
+
+#[cfg(test)]
+#[path = "engine_tests.rs"]
+mod tests;
