@@ -82,7 +82,7 @@
     <child link="lh_coxa"/>
     <origin xyz="-0.1200 0.0600 0.0000" rpy="0 0 2.356194"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.3" upper="1.3" effort="1.5" velocity="5.9"/>
+    <limit lower="-1.309" upper="1.309" effort="1.5" velocity="5.9"/>
     <dynamics damping="0.01" friction="0.0"/>
   </joint>
   <joint name="lh_femur_joint" type="revolute">
@@ -90,7 +90,7 @@
     <child link="lh_femur"/>
     <origin xyz="0.0520 0.0000 0.0000" rpy="0 0 0.000000"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-1.6" upper="1.6" effort="1.5" velocity="5.9"/>
+    <limit lower="-1.745" upper="1.745" effort="1.5" velocity="5.9"/>
     <dynamics damping="0.01" friction="0.0"/>
   </joint>
   <joint name="lh_tibia_joint" type="revolute">
@@ -98,7 +98,7 @@
     <child link="lh_tibia"/>
     <origin xyz="0.0650 0.0000 0.0000" rpy="0 0 0.000000"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.6" upper="2.6" effort="1.5" velocity="5.9"/>
+    <limit lower="-0.611" upper="2.618" effort="1.5" velocity="5.9"/>
     <dynamics damping="0.01" friction="0.0"/>
   </joint>
   <link name="rh_coxa">
@@ -163,7 +163,7 @@
     <child link="rh_coxa"/>
     <origin xyz="-0.1200 -0.0600 0.0000" rpy="0 0 -2.356194"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.3" upper="1.3" effort="1.5" velocity="5.9"/>
+    <limit lower="-1.309" upper="1.309" effort="1.5" velocity="5.9"/>
     <dynamics damping="0.01" friction="0.0"/>
   </joint>
   <joint name="rh_femur_joint" type="revolute">
@@ -171,7 +171,7 @@
     <child link="rh_femur"/>
     <origin xyz="0.0520 0.0000 0.0000" rpy="0 0 0.000000"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-1.6" upper="1.6" effort="1.5" velocity="5.9"/>
+    <limit lower="-1.745" upper="1.745" effort="1.5" velocity="5.9"/>
     <dynamics damping="0.01" friction="0.0"/>
   </joint>
   <joint name="rh_tibia_joint" type="revolute">
@@ -179,7 +179,7 @@
     <child link="rh_tibia"/>
     <origin xyz="0.0650 0.0000 0.0000" rpy="0 0 0.000000"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.6" upper="2.6" effort="1.5" velocity="5.9"/>
+    <limit lower="-0.611" upper="2.618" effort="1.5" velocity="5.9"/>
     <dynamics damping="0.01" friction="0.0"/>
   </joint>
   <link name="lm_coxa">
@@ -244,7 +244,7 @@
     <child link="lm_coxa"/>
     <origin xyz="0.0000 0.1000 0.0000" rpy="0 0 1.570796"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.3" upper="1.3" effort="1.5" velocity="5.9"/>
+    <limit lower="-1.309" upper="1.309" effort="1.5" velocity="5.9"/>
     <dynamics damping="0.01" friction="0.0"/>
   </joint>
   <joint name="lm_femur_joint" type="revolute">
@@ -252,7 +252,7 @@
     <child link="lm_femur"/>
     <origin xyz="0.0520 0.0000 0.0000" rpy="0 0 0.000000"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-1.6" upper="1.6" effort="1.5" velocity="5.9"/>
+    <limit lower="-1.745" upper="1.745" effort="1.5" velocity="5.9"/>
     <dynamics damping="0.01" friction="0.0"/>
   </joint>
   <joint name="lm_tibia_joint" type="revolute">
@@ -260,7 +260,7 @@
     <child link="lm_tibia"/>
     <origin xyz="0.0650 0.0000 0.0000" rpy="0 0 0.000000"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.6" upper="2.6" effort="1.5" velocity="5.9"/>
+    <limit lower="-0.611" upper="2.618" effort="1.5" velocity="5.9"/>
     <dynamics damping="0.01" friction="0.0"/>
   </joint>
   <link name="rm_coxa">
@@ -325,7 +325,7 @@
     <child link="rm_coxa"/>
     <origin xyz="0.0000 -0.1000 0.0000" rpy="0 0 -1.570796"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.3" upper="1.3" effort="1.5" velocity="5.9"/>
+    <limit lower="-1.309" upper="1.309" effort="1.5" velocity="5.9"/>
     <dynamics damping="0.01" friction="0.0"/>
   </joint>
   <joint name="rm_femur_joint" type="revolute">
@@ -333,7 +333,7 @@
     <child link="rm_femur"/>
     <origin xyz="0.0520 0.0000 0.0000" rpy="0 0 0.000000"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-1.6" upper="1.6" effort="1.5" velocity="5.9"/>
+    <limit lower="-1.745" upper="1.745" effort="1.5" velocity="5.9"/>
     <dynamics damping="0.01" friction="0.0"/>
   </joint>
   <joint name="rm_tibia_joint" type="revolute">
@@ -341,7 +341,7 @@
     <child link="rm_tibia"/>
     <origin xyz="0.0650 0.0000 0.0000" rpy="0 0 0.000000"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.6" upper="2.6" effort="1.5" velocity="5.9"/>
+    <limit lower="-0.611" upper="2.618" effort="1.5" velocity="5.9"/>
     <dynamics damping="0.01" friction="0.0"/>
   </joint>
   <link name="lf_coxa">
@@ -406,7 +406,7 @@
     <child link="lf_coxa"/>
     <origin xyz="0.1200 0.0600 0.0000" rpy="0 0 0.785398"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.3" upper="1.3" effort="1.5" velocity="5.9"/>
+    <limit lower="-1.309" upper="1.309" effort="1.5" velocity="5.9"/>
     <dynamics damping="0.01" friction="0.0"/>
   </joint>
   <joint name="lf_femur_joint" type="revolute">
@@ -414,7 +414,7 @@
     <child link="lf_femur"/>
     <origin xyz="0.0520 0.0000 0.0000" rpy="0 0 0.000000"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-1.6" upper="1.6" effort="1.5" velocity="5.9"/>
+    <limit lower="-1.745" upper="1.745" effort="1.5" velocity="5.9"/>
     <dynamics damping="0.01" friction="0.0"/>
   </joint>
   <joint name="lf_tibia_joint" type="revolute">
@@ -422,7 +422,7 @@
     <child link="lf_tibia"/>
     <origin xyz="0.0650 0.0000 0.0000" rpy="0 0 0.000000"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.6" upper="2.6" effort="1.5" velocity="5.9"/>
+    <limit lower="-0.611" upper="2.618" effort="1.5" velocity="5.9"/>
     <dynamics damping="0.01" friction="0.0"/>
   </joint>
   <link name="rf_coxa">
@@ -487,7 +487,7 @@
     <child link="rf_coxa"/>
     <origin xyz="0.1200 -0.0600 0.0000" rpy="0 0 -0.785398"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.3" upper="1.3" effort="1.5" velocity="5.9"/>
+    <limit lower="-1.309" upper="1.309" effort="1.5" velocity="5.9"/>
     <dynamics damping="0.01" friction="0.0"/>
   </joint>
   <joint name="rf_femur_joint" type="revolute">
@@ -495,7 +495,7 @@
     <child link="rf_femur"/>
     <origin xyz="0.0520 0.0000 0.0000" rpy="0 0 0.000000"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-1.6" upper="1.6" effort="1.5" velocity="5.9"/>
+    <limit lower="-1.745" upper="1.745" effort="1.5" velocity="5.9"/>
     <dynamics damping="0.01" friction="0.0"/>
   </joint>
   <joint name="rf_tibia_joint" type="revolute">
@@ -503,7 +503,7 @@
     <child link="rf_tibia"/>
     <origin xyz="0.0650 0.0000 0.0000" rpy="0 0 0.000000"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.6" upper="2.6" effort="1.5" velocity="5.9"/>
+    <limit lower="-0.611" upper="2.618" effort="1.5" velocity="5.9"/>
     <dynamics damping="0.01" friction="0.0"/>
   </joint>
 </robot>

@@ -28,7 +28,8 @@ MOUNTS = [
     ("lf", 0.120, 0.060, 45.0),
     ("rf", 0.120, -0.060, -45.0),
 ]
-LIMITS_RAD = {"coxa": (-1.3, 1.3), "femur": (-1.6, 1.6), "tibia": (-0.6, 2.6)}
+# Coxa ±75°, femur ±100°, tibia -35°..150° (the gait engine's PhantomX limits).
+LIMITS_RAD = {"coxa": (-1.309, 1.309), "femur": (-1.745, 1.745), "tibia": (-0.611, 2.618)}
 
 
 def box_inertia(m, x, y, z, cx):

@@ -13,3 +13,8 @@ pub mod sim;
 pub use error::SimError;
 pub use robot::{JointMapping, LegGeometry, RobotDescription};
 pub use sim::{BodyState, FootContact, ServoParams, Sim, SimConfig, WallBox};
+pub mod metrics;
+pub mod walker;
+
+pub use metrics::{Recorder, Summary};
+pub use walker::{Walker, WalkerConfig};

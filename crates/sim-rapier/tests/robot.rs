@@ -108,8 +108,8 @@ fn non_revolute_leg_joint_is_rejected() {
 #[test]
 fn inverted_limits_are_rejected() {
     let xml = HEXAPOD_URDF.replacen(
-        "lower=\"-1.3\" upper=\"1.3\"",
-        "lower=\"1.3\" upper=\"-1.3\"",
+        "lower=\"-1.309\" upper=\"1.309\"",
+        "lower=\"1.309\" upper=\"-1.309\"",
         1,
     );
     assert!(matches!(load(&xml), Err(SimError::BadLimit { .. })));

@@ -1,0 +1,244 @@
+//! The closed loop: body command -> gait-core -> joint targets -> servos, with the
+//! sensed foot contacts fed back into gait-core every control tick. Physics runs
+//! at its own (integer multiple) rate.
+
+use gait_core::{
+    BodyCommand, EngineConfig, Gait, GaitEngine, GaitMode, Inputs, JointLimit, LimbState,
+    RobotGeometry,
+};
+
+use crate::SimError;
+use crate::metrics::{Recorder, Sample, Summary};
+use crate::robot::RobotDescription;
+use crate::sim::{Sim, SimConfig};
+
+/// Closed-loop parameters.
+#[derive(Debug, Clone, Copy)]
+pub struct WalkerConfig {
+    /// Physics parameters.
+    pub sim: SimConfig,
+    /// Gait engine parameters (its geometry is replaced by the one read from the URDF).
+    pub engine: EngineConfig,
+    /// Physics steps per control tick (control rate = 1 / (dt * this)).
+    pub physics_steps_per_control: u32,
+    /// Feed the sensed foot contacts back into gait-core.
+    pub contact_feedback: bool,
+}
+
+impl Default for WalkerConfig {
+    fn default() -> Self {
+        let mut engine = EngineConfig::default();
+        // Our robot's servos allow a faster walk than gait-core's conservative default.
+        engine.limits.max_speed_m_s = 0.25;
+        engine.limits.max_yaw_rate_rad_s = 1.2;
+        Self {
+            sim: SimConfig::default(),
+            engine,
+            physics_steps_per_control: 2,
+            contact_feedback: true,
+        }
+    }
+}
+
+/// What one control tick produced, for logging.
+#[derive(Debug, Clone, Copy)]
+pub struct TickInfo {
+    /// Oscillator phase per leg (0..1, 0 = lift-off).
+    pub phase: [f32; 6],
+    /// The paper's limb state per leg.
+    pub limb_state: [LimbState; 6],
+    /// Whether gait-core has the leg in stance.
+    pub stance: [bool; 6],
+    /// The commanded body velocity after gait-core's acceleration limits.
+    pub velocity: BodyCommand,
+}
+
+/// Builds gait-core's robot geometry from the URDF so that gait and body agree.
+pub fn gait_geometry(desc: &RobotDescription) -> Result<RobotGeometry, SimError> {
+    let mut legs = RobotGeometry::phantomx().legs;
+    for (out, g) in legs.iter_mut().zip(&desc.legs) {
+        let limits = g.limits_rad.map(|[lo, hi]| JointLimit::new(lo, hi));
+        *out = gait_core::LegGeometry::new(
+            g.body_from_coxa_m,
+            g.mount_yaw_rad,
+            g.segment_lengths_m,
+            limits,
+        )
+        .map_err(|e| SimError::Gait(e.to_string()))?;
+    }
+    RobotGeometry::new(legs).map_err(|e| SimError::Gait(e.to_string()))
+}
+
+/// The robot under closed-loop gait control in physics.
+pub struct Walker {
+    sim: Sim,
+    engine: GaitEngine,
+    config: WalkerConfig,
+    recorder: Recorder,
+    last: TickInfo,
+}
+
+impl std::fmt::Debug for Walker {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Walker")
+            .field("sim", &self.sim)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Walker {
+    /// Builds the gait engine from the URDF's geometry and the simulation standing in
+    /// the engine's initial pose.
+    pub fn new(desc: RobotDescription, mut config: WalkerConfig) -> Result<Self, SimError> {
+        if config.physics_steps_per_control == 0 {
+            return Err(SimError::BadParameter {
+                name: "physics_steps_per_control",
+                value: 0.0,
+                why: "must be >= 1",
+            });
+        }
+        config.engine.geometry = gait_geometry(&desc)?;
+        let engine = GaitEngine::new(config.engine).map_err(|e| SimError::Gait(e.to_string()))?;
+        let out = *engine.output();
+        let sim = Sim::new(desc, config.sim, out.joint_angles_rad)?;
+        let control_dt = config.sim.dt_s as f64 * config.physics_steps_per_control as f64;
+        let nominal = config.engine.stand_height_m + sim.description().legs[0].foot_radius_m;
+        let recorder = Recorder::new(
+            control_dt,
+            nominal as f64,
+            sim.description().body_length_m as f64,
+            sim.body_state(),
+        );
+        Ok(Self {
+            sim,
+            engine,
+            config,
+            recorder,
+            last: TickInfo {
+                phase: out.phase,
+                limb_state: out.limb_state,
+                stance: out.stance,
+                velocity: out.velocity,
+            },
+        })
+    }
+
+    /// The default robot (`assets/hexapod.urdf`) with a gait.
+    pub fn hexapod(gait: Gait) -> Result<Self, SimError> {
+        let mut config = WalkerConfig::default();
+        config.engine.mode = GaitMode::Fixed(gait);
+        Self::new(RobotDescription::hexapod()?, config)
+    }
+
+    /// Control period, seconds.
+    pub fn control_dt_s(&self) -> f32 {
+        self.config.sim.dt_s * self.config.physics_steps_per_control as f32
+    }
+
+    /// The simulation.
+    pub fn sim(&self) -> &Sim {
+        &self.sim
+    }
+
+    /// Mutable simulation access (to add walls).
+    pub fn sim_mut(&mut self) -> &mut Sim {
+        &mut self.sim
+    }
+
+    /// The gait engine.
+    pub fn engine(&self) -> &GaitEngine {
+        &self.engine
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &WalkerConfig {
+        &self.config
+    }
+
+    /// The last tick's gait output.
+    pub fn last_tick(&self) -> &TickInfo {
+        &self.last
+    }
+
+    /// Changes the gait while walking (gait-core blends it in).
+    pub fn set_gait(&mut self, gait: Gait) {
+        self.engine.set_gait(gait);
+    }
+
+    /// The metrics recorder.
+    pub fn recorder(&self) -> &Recorder {
+        &self.recorder
+    }
+
+    /// Mutable recorder access (to mark goal times).
+    pub fn recorder_mut(&mut self) -> &mut Recorder {
+        &mut self.recorder
+    }
+
+    /// One control tick: gait-core with the last sensed contacts, joint targets to the
+    /// servos, then the physics steps of one control period.
+    pub fn tick(&mut self, command: BodyCommand) -> Result<&TickInfo, SimError> {
+        for (field, v) in [
+            ("vx_m_s", command.vx_m_s),
+            ("vy_m_s", command.vy_m_s),
+            ("yaw_rate_rad_s", command.yaw_rate_rad_s),
+        ] {
+            if !v.is_finite() {
+                return Err(SimError::NonFiniteCommand {
+                    field,
+                    value: v as f64,
+                });
+            }
+        }
+        let contacts = self.sim.foot_contacts().map(|c| c.in_contact);
+        let inputs = if self.config.contact_feedback {
+            Inputs::with_contacts(command, contacts)
+        } else {
+            Inputs::open_loop(command)
+        };
+        let dt = self.control_dt_s();
+        let out = *self
+            .engine
+            .tick(dt, &inputs)
+            .map_err(|e| SimError::Gait(e.to_string()))?;
+        self.sim.set_joint_targets(&out.joint_angles_rad)?;
+        for _ in 0..self.config.physics_steps_per_control {
+            self.sim.step()?;
+        }
+        self.last = TickInfo {
+            phase: out.phase,
+            limb_state: out.limb_state,
+            stance: out.stance,
+            velocity: out.velocity,
+        };
+        let feet = self.sim.foot_positions_m();
+        let contacts = self.sim.foot_contacts();
+        let com = self.sim.center_of_mass_m();
+        let stance_now = contacts.map(|c| c.in_contact);
+        let margin = gait_core::stability_margin_m(&feet, &stance_now, [com[0], com[1]]);
+        self.recorder.push(Sample {
+            time_s: self.sim.time_s(),
+            body: self.sim.body_state(),
+            contacts: stance_now,
+            command,
+            stability_margin_m: margin,
+            duty_factor_nominal: out.duty_factor,
+        });
+        Ok(&self.last)
+    }
+
+    /// Runs control ticks with a constant command for `seconds` of simulated time.
+    pub fn run(&mut self, command: BodyCommand, seconds: f64) -> Result<(), SimError> {
+        let n = (seconds / self.control_dt_s() as f64).round() as u64;
+        for _ in 0..n {
+            self.tick(command)?;
+        }
+        Ok(())
+    }
+
+    /// Metrics over everything recorded since the start.
+    pub fn summary(&self) -> Summary {
+        self.recorder
+            .summary(self.sim.steps(), self.config.sim.dt_s as f64)
+    }
+}

@@ -1,0 +1,111 @@
+//! Closed-loop walking in physics: the checks with physical tolerances.
+
+use gait_core::{BodyCommand, Gait};
+use sim_rapier::{SimError, Walker};
+
+/// The default walking command of the examples and tests: 0.15 m/s forward.
+fn forward() -> BodyCommand {
+    BodyCommand::new(0.15, 0.0, 0.0).unwrap()
+}
+
+#[test]
+fn tripod_walks_fast_level_and_straight_with_nominal_duty_factor() {
+    let mut w = Walker::hexapod(Gait::tripod()).unwrap();
+    w.run(forward(), 10.0).unwrap();
+    let s = w.summary();
+    assert!(
+        s.mean_speed_body_lengths_s >= 0.5,
+        "{} BL/s",
+        s.mean_speed_body_lengths_s
+    );
+    assert_eq!(s.falls, 0);
+    let h = s.nominal_height_m;
+    assert!(
+        s.height_range_m[0] > 0.85 * h && s.height_range_m[1] < 1.15 * h,
+        "{:?} vs {h}",
+        s.height_range_m
+    );
+    for (leg, d) in s.duty_factor_measured.iter().enumerate() {
+        assert!((d - 0.5).abs() <= 0.05, "leg {leg} duty factor {d}");
+    }
+    assert!(
+        s.heading_change_deg.abs() < 5.0,
+        "drifted {} deg",
+        s.heading_change_deg
+    );
+}
+
+#[test]
+fn tetrapod_and_wave_walk_without_falling() {
+    for gait in [Gait::tetrapod(), Gait::wave()] {
+        let mut w = Walker::hexapod(gait).unwrap();
+        w.run(forward(), 6.0).unwrap();
+        let s = w.summary();
+        assert_eq!(s.falls, 0);
+        assert!(
+            s.distance_m > 0.3,
+            "{gait:?} walked only {} m",
+            s.distance_m
+        );
+        // More feet down than the tripod: the measured duty factor is higher.
+        assert!(s.duty_factor_measured.iter().sum::<f64>() / 6.0 > 0.6);
+    }
+}
+
+#[test]
+fn yaw_rate_command_is_met_within_20_percent() {
+    for (vx, yaw_rate) in [(0.1, 0.4), (0.0, -0.5)] {
+        let mut w = Walker::hexapod(Gait::tripod()).unwrap();
+        // Let the engine's acceleration limit settle before measuring.
+        w.run(BodyCommand::new(vx, 0.0, yaw_rate).unwrap(), 2.0)
+            .unwrap();
+        let yaw0 = w.sim().body_state().roll_pitch_yaw_rad[2] as f64;
+        w.run(BodyCommand::new(vx, 0.0, yaw_rate).unwrap(), 4.0)
+            .unwrap();
+        let yaw1 = w.sim().body_state().roll_pitch_yaw_rad[2] as f64;
+        let measured = sim_rapier::metrics::wrap_rad(yaw1 - yaw0) / 4.0;
+        let rel = (measured - yaw_rate as f64).abs() / (yaw_rate as f64).abs();
+        assert!(rel < 0.2, "vx {vx}: yaw rate {measured} vs {yaw_rate}");
+        assert_eq!(w.summary().falls, 0);
+        if vx == 0.0 {
+            // On the spot: the body turns but does not wander off.
+            assert!(w.summary().distance_m < 0.1, "{}", w.summary().distance_m);
+        }
+    }
+}
+
+#[test]
+fn gait_changes_while_walking_keep_the_robot_up() {
+    let mut w = Walker::hexapod(Gait::tripod()).unwrap();
+    w.run(forward(), 3.0).unwrap();
+    w.set_gait(Gait::wave());
+    w.run(forward(), 3.0).unwrap();
+    w.set_gait(Gait::tetrapod());
+    w.run(forward(), 3.0).unwrap();
+    let s = w.summary();
+    assert_eq!(s.falls, 0);
+    assert!(s.distance_m > 0.9, "{}", s.distance_m);
+}
+
+#[test]
+fn nan_command_is_a_typed_error() {
+    let mut w = Walker::hexapod(Gait::tripod()).unwrap();
+    let cmd = BodyCommand {
+        vx_m_s: f32::NAN,
+        vy_m_s: 0.0,
+        yaw_rate_rad_s: 0.0,
+    };
+    assert!(matches!(
+        w.tick(cmd),
+        Err(SimError::NonFiniteCommand {
+            field: "vx_m_s",
+            ..
+        })
+    ));
+    let too_fast = BodyCommand {
+        vx_m_s: 5.0,
+        vy_m_s: 0.0,
+        yaw_rate_rad_s: 0.0,
+    };
+    assert!(matches!(w.tick(too_fast), Err(SimError::Gait(_))));
+}
