@@ -1,0 +1,526 @@
+//! Grid mazes: the paper's built-in 9 x 9 maze and mazes read from text.
+
+use std::fmt;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::Action;
+
+/// One grid cell, by column (x, to the right) and row (y, downwards).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub struct Cell {
+    /// Column, 0 at the left edge.
+    pub col: usize,
+    /// Row, 0 at the top edge.
+    pub row: usize,
+}
+
+impl Cell {
+    /// The cell at column `col`, row `row`.
+    pub const fn new(col: usize, row: usize) -> Self {
+        Self { col, row }
+    }
+
+    /// Manhattan distance to `other`, in cells.
+    pub fn manhattan(self, other: Cell) -> usize {
+        self.col.abs_diff(other.col) + self.row.abs_diff(other.row)
+    }
+}
+
+impl fmt::Display for Cell {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "(col {}, row {})", self.col, self.row)
+    }
+}
+
+/// What a cell holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Tile {
+    /// Open floor (the start and the goal are free cells too).
+    Free,
+    /// An obstacle.
+    Wall,
+}
+
+/// A malformed maze. Positions are 1-based text lines and columns; for a maze
+/// built from cells, line = row + 1 and column = col + 1.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum MazeError {
+    /// The text has no rows.
+    #[error("maze is empty")]
+    Empty,
+    /// A row is longer or shorter than the first one.
+    #[error("line {line}: row has {found} cells, expected {expected} like line 1")]
+    RaggedRow {
+        /// Line of the offending row.
+        line: usize,
+        /// Width of the first row.
+        expected: usize,
+        /// Width of this row.
+        found: usize,
+    },
+    /// A character other than `S`, `G`, `#` and `.`.
+    #[error("line {line}, column {column}: unknown character {found:?} (expected S, G, # or .)")]
+    UnknownChar {
+        /// Line of the character.
+        line: usize,
+        /// Column of the character.
+        column: usize,
+        /// The character found.
+        found: char,
+    },
+    /// No `S` in the maze.
+    #[error("maze has no start (S)")]
+    NoStart,
+    /// No `G` in the maze.
+    #[error("maze has no goal (G)")]
+    NoGoal,
+    /// A second `S`.
+    #[error(
+        "line {line}, column {column}: second start (S); the first is at line {first_line}, column {first_column}"
+    )]
+    TwoStarts {
+        /// Line of the second start.
+        line: usize,
+        /// Column of the second start.
+        column: usize,
+        /// Line of the first start.
+        first_line: usize,
+        /// Column of the first start.
+        first_column: usize,
+    },
+    /// A second `G`.
+    #[error(
+        "line {line}, column {column}: second goal (G); the first is at line {first_line}, column {first_column}"
+    )]
+    TwoGoals {
+        /// Line of the second goal.
+        line: usize,
+        /// Column of the second goal.
+        column: usize,
+        /// Line of the first goal.
+        first_line: usize,
+        /// Column of the first goal.
+        first_column: usize,
+    },
+    /// No 4-connected path of free cells joins the start to the goal.
+    #[error(
+        "line {line}, column {column}: goal is unreachable from the start at line {start_line}, column {start_column}"
+    )]
+    Unreachable {
+        /// Line of the goal.
+        line: usize,
+        /// Column of the goal.
+        column: usize,
+        /// Line of the start.
+        start_line: usize,
+        /// Column of the start.
+        start_column: usize,
+    },
+    /// A cell given to [`Maze::new`] lies outside the grid.
+    #[error("line {line}, column {column}: outside the {width} x {height} grid")]
+    OutOfBounds {
+        /// Row + 1 of the cell.
+        line: usize,
+        /// Column + 1 of the cell.
+        column: usize,
+        /// Grid width in cells.
+        width: usize,
+        /// Grid height in cells.
+        height: usize,
+    },
+    /// The start or the goal given to [`Maze::new`] is a wall.
+    #[error("line {line}, column {column}: the {what} is on a wall")]
+    OnWall {
+        /// Row + 1 of the cell.
+        line: usize,
+        /// Column + 1 of the cell.
+        column: usize,
+        /// "start" or "goal".
+        what: &'static str,
+    },
+    /// [`Maze::new`] was given the same cell as start and goal.
+    #[error("line {line}, column {column}: start and goal are the same cell")]
+    StartIsGoal {
+        /// Row + 1 of the cell.
+        line: usize,
+        /// Column + 1 of the cell.
+        column: usize,
+    },
+    /// The maze file could not be read.
+    #[error("cannot read maze file {path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+/// A rectangular grid of free cells and walls with one start and one goal.
+///
+/// Invariant: the goal is reachable from the start through 4-connected free
+/// cells (checked on construction, so never during training).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Maze {
+    width: usize,
+    height: usize,
+    tiles: Vec<Tile>,
+    start: Cell,
+    goal: Cell,
+}
+
+/// The paper's maze (Sichkar's reference environment), as text.
+pub const PAPER_MAZE: &str = "\
+S#..#...#
+......#..
+#..#.....
+..#..#.##
+#..#.....
+.....###.
+.#...#G#.
+...#.#.#.
+#........
+";
+
+impl Maze {
+    /// The paper's 9 x 9 maze: start at cell (0, 0), goal at (6, 6), 22 walls.
+    pub fn paper() -> Self {
+        Self::parse(PAPER_MAZE).expect("the built-in maze is valid")
+    }
+
+    /// Builds a maze from its size, walls, start and goal.
+    pub fn new(
+        width: usize,
+        height: usize,
+        walls: &[Cell],
+        start: Cell,
+        goal: Cell,
+    ) -> Result<Self, MazeError> {
+        if width == 0 || height == 0 {
+            return Err(MazeError::Empty);
+        }
+        let check = |c: Cell| {
+            if c.col >= width || c.row >= height {
+                Err(MazeError::OutOfBounds {
+                    line: c.row + 1,
+                    column: c.col + 1,
+                    width,
+                    height,
+                })
+            } else {
+                Ok(())
+            }
+        };
+        check(start)?;
+        check(goal)?;
+        let mut tiles = vec![Tile::Free; width * height];
+        for &w in walls {
+            check(w)?;
+            tiles[w.row * width + w.col] = Tile::Wall;
+        }
+        for (c, what) in [(start, "start"), (goal, "goal")] {
+            if tiles[c.row * width + c.col] == Tile::Wall {
+                return Err(MazeError::OnWall {
+                    line: c.row + 1,
+                    column: c.col + 1,
+                    what,
+                });
+            }
+        }
+        if start == goal {
+            return Err(MazeError::StartIsGoal {
+                line: start.row + 1,
+                column: start.col + 1,
+            });
+        }
+        let maze = Self {
+            width,
+            height,
+            tiles,
+            start,
+            goal,
+        };
+        maze.check_reachable()?;
+        Ok(maze)
+    }
+
+    /// Parses a maze: one text line per row, `S` start, `G` goal, `#` wall,
+    /// `.` free. Trailing blank lines and `\r` line ends are ignored.
+    pub fn parse(text: &str) -> Result<Self, MazeError> {
+        let mut lines: Vec<&str> = text.lines().map(|l| l.trim_end_matches('\r')).collect();
+        while lines.last().is_some_and(|l| l.trim().is_empty()) {
+            lines.pop();
+        }
+        if lines.is_empty() {
+            return Err(MazeError::Empty);
+        }
+        let width = lines[0].chars().count();
+        if width == 0 {
+            return Err(MazeError::Empty);
+        }
+        let mut tiles = Vec::with_capacity(width * lines.len());
+        let mut start: Option<Cell> = None;
+        let mut goal: Option<Cell> = None;
+        for (row, line) in lines.iter().enumerate() {
+            let found = line.chars().count();
+            if found != width {
+                return Err(MazeError::RaggedRow {
+                    line: row + 1,
+                    expected: width,
+                    found,
+                });
+            }
+            for (col, ch) in line.chars().enumerate() {
+                let here = Cell::new(col, row);
+                let tile = match ch {
+                    '.' => Tile::Free,
+                    '#' => Tile::Wall,
+                    'S' => {
+                        if let Some(first) = start {
+                            return Err(MazeError::TwoStarts {
+                                line: row + 1,
+                                column: col + 1,
+                                first_line: first.row + 1,
+                                first_column: first.col + 1,
+                            });
+                        }
+                        start = Some(here);
+                        Tile::Free
+                    }
+                    'G' => {
+                        if let Some(first) = goal {
+                            return Err(MazeError::TwoGoals {
+                                line: row + 1,
+                                column: col + 1,
+                                first_line: first.row + 1,
+                                first_column: first.col + 1,
+                            });
+                        }
+                        goal = Some(here);
+                        Tile::Free
+                    }
+                    other => {
+                        return Err(MazeError::UnknownChar {
+                            line: row + 1,
+                            column: col + 1,
+                            found: other,
+                        });
+                    }
+                };
+                tiles.push(tile);
+            }
+        }
+        let start = start.ok_or(MazeError::NoStart)?;
+        let goal = goal.ok_or(MazeError::NoGoal)?;
+        let maze = Self {
+            width,
+            height: lines.len(),
+            tiles,
+            start,
+            goal,
+        };
+        maze.check_reachable()?;
+        Ok(maze)
+    }
+
+    /// Reads and parses a maze file (see [`Maze::parse`]).
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Self, MazeError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| MazeError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::parse(&text)
+    }
+
+    fn check_reachable(&self) -> Result<(), MazeError> {
+        if crate::bfs::distances_from(self, self.start)[self.index(self.goal)].is_none() {
+            return Err(MazeError::Unreachable {
+                line: self.goal.row + 1,
+                column: self.goal.col + 1,
+                start_line: self.start.row + 1,
+                start_column: self.start.col + 1,
+            });
+        }
+        Ok(())
+    }
+
+    /// Width in cells (number of columns).
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// Height in cells (number of rows).
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    /// Number of cells, free or not.
+    pub fn cell_count(&self) -> usize {
+        self.tiles.len()
+    }
+
+    /// The start cell.
+    pub fn start(&self) -> Cell {
+        self.start
+    }
+
+    /// The goal cell.
+    pub fn goal(&self) -> Cell {
+        self.goal
+    }
+
+    /// The tile at `cell`, or `None` outside the grid.
+    pub fn tile(&self, cell: Cell) -> Option<Tile> {
+        (cell.col < self.width && cell.row < self.height).then(|| self.tiles[self.index(cell)])
+    }
+
+    /// Whether `cell` is inside the grid and free.
+    pub fn is_free(&self, cell: Cell) -> bool {
+        self.tile(cell) == Some(Tile::Free)
+    }
+
+    /// All wall cells, row by row.
+    pub fn walls(&self) -> impl Iterator<Item = Cell> + '_ {
+        self.tiles
+            .iter()
+            .enumerate()
+            .filter(|(_, t)| **t == Tile::Wall)
+            .map(|(i, _)| self.cell(i))
+    }
+
+    /// The state index of `cell` (row-major), as used by the Q-table.
+    pub fn index(&self, cell: Cell) -> usize {
+        cell.row * self.width + cell.col
+    }
+
+    /// The cell of state index `index` (row-major).
+    pub fn cell(&self, index: usize) -> Cell {
+        Cell::new(index % self.width, index / self.width)
+    }
+
+    /// The cell reached from `cell` by `action`, or `None` when the move
+    /// would leave the grid (the reference environment then stays put).
+    pub fn neighbour(&self, cell: Cell, action: Action) -> Option<Cell> {
+        let (dc, dr) = action.delta();
+        let col = cell.col.checked_add_signed(dc)?;
+        let row = cell.row.checked_add_signed(dr)?;
+        (col < self.width && row < self.height).then_some(Cell::new(col, row))
+    }
+}
+
+impl fmt::Display for Maze {
+    /// The maze in the text format that [`Maze::parse`] reads.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for row in 0..self.height {
+            for col in 0..self.width {
+                let c = Cell::new(col, row);
+                let ch = if c == self.start {
+                    'S'
+                } else if c == self.goal {
+                    'G'
+                } else if self.tiles[self.index(c)] == Tile::Wall {
+                    '#'
+                } else {
+                    '.'
+                };
+                write!(f, "{ch}")?;
+            }
+            writeln!(f)?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_maze_matches_the_reference_obstacle_list() {
+        // (column, row) pairs as listed for the reference environment.
+        let listed = [
+            (3, 4),
+            (0, 2),
+            (1, 0),
+            (3, 2),
+            (4, 0),
+            (5, 3),
+            (7, 3),
+            (6, 1),
+            (5, 5),
+            (6, 5),
+            (5, 6),
+            (5, 7),
+            (0, 8),
+            (3, 7),
+            (0, 4),
+            (8, 0),
+            (7, 7),
+            (1, 6),
+            (8, 3),
+            (7, 6),
+            (7, 5),
+            (2, 3),
+        ];
+        let maze = Maze::paper();
+        let mut walls: Vec<Cell> = maze.walls().collect();
+        let mut expected: Vec<Cell> = listed.iter().map(|&(c, r)| Cell::new(c, r)).collect();
+        walls.sort();
+        expected.sort();
+        assert_eq!(walls, expected);
+        assert_eq!(maze.start(), Cell::new(0, 0));
+        assert_eq!(maze.goal(), Cell::new(6, 6));
+        assert_eq!((maze.width(), maze.height()), (9, 9));
+    }
+
+    #[test]
+    fn display_round_trips() {
+        let maze = Maze::paper();
+        assert_eq!(maze.to_string(), PAPER_MAZE);
+        assert_eq!(Maze::parse(&maze.to_string()).unwrap(), maze);
+    }
+
+    #[test]
+    fn crlf_and_trailing_blank_lines_are_accepted() {
+        let maze = Maze::parse("S.#\r\n..G\r\n\r\n\n").unwrap();
+        assert_eq!(maze.height(), 2);
+        assert_eq!(maze.goal(), Cell::new(2, 1));
+    }
+
+    #[test]
+    fn new_rejects_bad_cells() {
+        let s = Cell::new(0, 0);
+        assert!(matches!(
+            Maze::new(3, 3, &[], s, Cell::new(3, 0)),
+            Err(MazeError::OutOfBounds { column: 4, .. })
+        ));
+        assert!(matches!(
+            Maze::new(3, 3, &[s], s, Cell::new(2, 2)),
+            Err(MazeError::OnWall { what: "start", .. })
+        ));
+        assert!(matches!(
+            Maze::new(3, 3, &[], s, s),
+            Err(MazeError::StartIsGoal { .. })
+        ));
+        assert!(matches!(
+            Maze::new(
+                3,
+                3,
+                &[Cell::new(1, 0), Cell::new(0, 1)],
+                s,
+                Cell::new(2, 2)
+            ),
+            Err(MazeError::Unreachable {
+                line: 3,
+                column: 3,
+                ..
+            })
+        ));
+        assert!(Maze::new(3, 3, &[Cell::new(1, 0)], s, Cell::new(2, 2)).is_ok());
+    }
+}
