@@ -484,13 +484,8 @@ mod tests {
                 stepper.step(&j, &mut out_fast, &mut fast, &mut spiked);
                 nengo_lif_reference(&p, dt, &j, &mut out_ref, &mut v, &mut r);
                 assert_eq!(out_fast, out_ref);
-                for i in 0..n {
-                    assert!(
-                        (fast.voltage[i] - v[i]).abs() < 1e-12,
-                        "v {} vs {}",
-                        fast.voltage[i],
-                        v[i]
-                    );
+                for (a, b) in fast.voltage.iter().zip(&v) {
+                    assert!((a - b).abs() < 1e-12, "v {a} vs {b}");
                 }
             }
         }

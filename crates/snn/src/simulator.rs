@@ -183,7 +183,6 @@ pub struct Model {
     order: Vec<Obj>,
     incoming: Vec<Vec<usize>>,
     outgoing: Vec<Vec<usize>>,
-    seed: u64,
 }
 
 fn mix_seed(seed: u64, a: u64, b: u64) -> u64 {
@@ -346,7 +345,6 @@ impl Model {
             order,
             incoming,
             outgoing,
-            seed: net.seed,
         })
     }
 
@@ -766,13 +764,16 @@ fn build_ensemble(
     })
 }
 
+/// A function of time writing a node's output.
+pub type SignalFn = Arc<dyn Fn(f64, &mut [f64]) + Send + Sync>;
+
 /// A node's output for one trial, overriding its built function.
 #[derive(Clone)]
 pub enum Signal {
     /// A constant.
     Constant(Vec<f64>),
     /// A function of time.
-    Function(Arc<dyn Fn(f64, &mut [f64]) + Send + Sync>),
+    Function(SignalFn),
 }
 
 impl Signal {

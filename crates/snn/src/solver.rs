@@ -53,7 +53,7 @@ impl LstsqL2 {
         d: usize,
     ) -> Result<DMatrix<f64>, SnnError> {
         self.validate()?;
-        if n == 0 || activities.len() % n != 0 {
+        if n == 0 || !activities.len().is_multiple_of(n) {
             return Err(SnnError::DimensionMismatch {
                 context: "activity matrix".into(),
                 expected: n,

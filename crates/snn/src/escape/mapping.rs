@@ -24,10 +24,11 @@ pub struct TablePoint {
 }
 
 /// How a strike angle maps to the turn the animal makes.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 #[non_exhaustive]
 pub enum TurnMapping {
     /// Turn directly away: `turn = -strike`.
+    #[default]
     DirectlyAway,
     /// `turn = -gain * strike`, wrapped.
     Gain {
@@ -46,12 +47,6 @@ pub enum TurnMapping {
     },
     /// Periodic linear interpolation of digitised points, sorted by strike.
     Table(Vec<TablePoint>),
-}
-
-impl Default for TurnMapping {
-    fn default() -> Self {
-        TurnMapping::DirectlyAway
-    }
 }
 
 impl TurnMapping {

@@ -17,6 +17,7 @@ use crate::neurons::NeuronType;
 use crate::simulator::{Signal, SimConfig, SimState, Simulator, Trial};
 use crate::solver::LstsqL2;
 use crate::synapse::Lowpass;
+use crate::train::{RateChain, TrainConfig, TrainReport};
 
 /// Names of the four neural stages, input to output.
 pub const STAGES: [&str; 4] = [
@@ -234,6 +235,11 @@ impl EscapeNetwork {
         self.conns
     }
 
+    /// The filtered probe on the pivot node (rows of codec dimensions).
+    pub fn pivot_probe(&self) -> ProbeId {
+        self.pivot_probe
+    }
+
     /// The input node (cerci).
     pub fn cerci(&self) -> NodeId {
         self.cerci
@@ -389,6 +395,40 @@ impl EscapeNetwork {
         let tail = (steps as f64 * 0.75) as usize;
         let to = mean[tail..].iter().sum::<f64>() / (steps - tail) as f64;
         Ok(metrics::step_latencies_s(&t, &mean, t_step_s, from, to))
+    }
+}
+
+impl EscapeNetwork {
+    /// Replaces the solved decoders with weights trained from a random start
+    /// through the rate model (the paper's procedure), on `samples` strikes
+    /// spread evenly around the circle, and installs them in the spiking
+    /// model.
+    pub fn train(&mut self, samples: usize, config: &TrainConfig) -> Result<TrainReport, SnnError> {
+        count("training samples", samples)?;
+        let codec = self.config.codec;
+        let d = codec.dimensions();
+        let mut x = vec![0.0; samples * d];
+        let mut y = vec![0.0; samples * d];
+        for k in 0..samples {
+            let strike = -180.0 + 360.0 * (k as f64 + 0.5) / samples as f64;
+            codec.encode(strike, &mut x[k * d..(k + 1) * d])?;
+            let turn = self.config.mapping.expected_turn_deg(strike)?;
+            codec.encode(turn, &mut y[k * d..(k + 1) * d])?;
+        }
+        let model = self.sim.model();
+        let layers = self
+            .stages
+            .iter()
+            .map(|e| model.ensemble(*e))
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut chain = RateChain::random(layers, d, config.seed)?;
+        let report = chain.train(&x, &y, config)?;
+        let weights = chain.weights;
+        let model = self.sim.model_mut();
+        for (conn, w) in self.conns[1..].iter().zip(weights) {
+            model.set_connection_weights(*conn, w)?;
+        }
+        Ok(report)
     }
 }
 

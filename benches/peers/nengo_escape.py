@@ -1,0 +1,76 @@
+"""Nengo 4.1 peer of the escape-reflex network (crates/snn).
+
+Builds the same network as `snn::escape::EscapeNetwork` (cerci node -> 4 LIF
+ensembles -> pivot node, Nengo defaults, 5 ms lowpass synapses, LstsqL2, the
+turn function `-x` on the last connection), presents the 39 benchmark
+strikes (-171..171 deg, each held `hold` seconds, one after the other in one
+run), and prints timings and errors as one JSON line per size.
+
+Usage: python nengo_escape.py --neurons 100 [--neurons 5000] [--hold 0.4]
+"""
+
+import argparse
+import json
+import time
+
+import nengo
+import numpy as np
+
+
+def strikes_deg():
+    return np.array([-171.0 + 9.0 * k for k in range(39)])
+
+
+def run(n, hold, seed, reg):
+    strikes = strikes_deg()
+    with nengo.Network(seed=seed) as net:
+        cerci = nengo.Node(lambda t: strikes[min(int(t / hold - 1e-9), len(strikes) - 1)] / 180.0)
+        stages = [nengo.Ensemble(n, 1) for _ in range(4)]
+        pivot = nengo.Node(size_in=1)
+        solver = nengo.solvers.LstsqL2(reg=reg)
+        nengo.Connection(cerci, stages[0])
+        for a, b in zip(stages[:-1], stages[1:]):
+            nengo.Connection(a, b, solver=solver)
+        nengo.Connection(stages[-1], pivot, function=lambda x: -x, solver=solver)
+        probe = nengo.Probe(pivot, synapse=0.01)
+    t0 = time.perf_counter()
+    sim = nengo.Simulator(net, progress_bar=False)
+    build_s = time.perf_counter() - t0
+    duration = hold * len(strikes)
+    with sim:
+        t1 = time.perf_counter()
+        sim.run(duration, progress_bar=False)
+        run_s = time.perf_counter() - t1
+        data = sim.data[probe][:, 0] * 180.0
+    steps = len(data)
+    per = steps // len(strikes)
+    preds, step_err = [], []
+    for k, s in enumerate(strikes):
+        window = data[k * per + per // 2 : (k + 1) * per]
+        preds.append(float(np.mean(window)))
+        step_err.extend(np.abs(window + s))
+    preds = np.array(preds)
+    return {
+        "neurons_per_stage": n,
+        "simulated_s": duration,
+        "build_wall_s": build_s,
+        "run_wall_s": run_s,
+        "mae_deg": float(np.mean(np.abs(preds + strikes))),
+        "per_step_mae_deg": float(np.mean(step_err)),
+        "nengo": nengo.__version__,
+    }
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--neurons", type=int, action="append")
+    ap.add_argument("--hold", type=float, default=0.4)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--reg", type=float, default=0.1)
+    args = ap.parse_args()
+    for n in args.neurons or [100]:
+        print(json.dumps(run(n, args.hold, args.seed, args.reg)), flush=True)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,70 @@
+//! Timing of the escape network for `make bench-snn` (the Nengo peer runs the
+//! same network in `benches/peers/nengo_escape.py`).
+//!
+//! `cargo run -p snn --release --example escape_bench -- N [HOLD_S]` prints one
+//! JSON line: build time, the sequential run (one thread, the strikes one
+//! after another as Nengo runs them) and the batched run (independent
+//! trials in parallel), with the MAE of each.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use snn::escape::{EscapeConfig, EscapeNetwork, benchmark_strikes_deg};
+use snn::{Signal, SnnError};
+
+fn main() -> Result<(), SnnError> {
+    let mut args = std::env::args().skip(1);
+    let n = snn::checked_count(
+        "neurons",
+        args.next().and_then(|s| s.parse().ok()).unwrap_or(100),
+    )?;
+    let hold_s: f64 = args.next().and_then(|s| s.parse().ok()).unwrap_or(0.4);
+    let config = EscapeConfig {
+        neurons_per_stage: n,
+        hold_s,
+        ..EscapeConfig::default()
+    };
+    let strikes = benchmark_strikes_deg();
+    let t0 = Instant::now();
+    let mut net = EscapeNetwork::build(&config)?;
+    let build_wall_s = t0.elapsed().as_secs_f64();
+
+    // Sequential, single thread: one simulator, the cerci input steps
+    // through the strikes like the Nengo script's input node.
+    let seq_strikes = Arc::new(strikes.clone());
+    let cerci = net.cerci();
+    let probe = net.pivot_probe();
+    let sim = net.simulator_mut();
+    let s2 = seq_strikes.clone();
+    sim.set_input(
+        cerci,
+        Signal::Function(Arc::new(move |t, out: &mut [f64]| {
+            let k = ((t / hold_s - 1e-9) as usize).min(s2.len() - 1);
+            out[0] = s2[k] / 180.0;
+        })),
+    )?;
+    let duration_s = hold_s * strikes.len() as f64;
+    let t1 = Instant::now();
+    sim.run(duration_s)?;
+    let seq_wall_s = t1.elapsed().as_secs_f64();
+    let data = sim.data(probe)?;
+    let per = data.len() / strikes.len();
+    let mut seq_abs = 0.0;
+    for (k, s) in strikes.iter().enumerate() {
+        let w = &data[k * per + per / 2..(k + 1) * per];
+        seq_abs += (w.iter().sum::<f64>() / w.len() as f64 * 180.0 + s).abs();
+    }
+    let seq_mae_deg = seq_abs / strikes.len() as f64;
+
+    let t2 = Instant::now();
+    let eval = net.evaluate(&strikes)?;
+    let batch_wall_s = t2.elapsed().as_secs_f64();
+    println!(
+        "{{\"neurons_per_stage\": {n}, \"simulated_s\": {duration_s}, \"build_wall_s\": {build_wall_s}, \
+         \"run_wall_s\": {seq_wall_s}, \"mae_deg\": {seq_mae_deg}, \"batch_wall_s\": {batch_wall_s}, \
+         \"batch_mae_deg\": {}, \"threads\": {}}}",
+        eval.mae_deg,
+        rayon::current_num_threads()
+    );
+    Ok(())
+}

@@ -1,0 +1,116 @@
+//! The escape reflex network on the 39 benchmark strikes.
+//!
+//! `cargo run --release --example reflex -- --json` prints the predictions
+//! and the MAE as JSON; `--neurons N --seconds T` sizes the network (N per
+//! stage) and the simulated time per strike, and reports the wall time of
+//! building (decoder solves) and running.
+
+use std::time::Instant;
+
+use clap::Parser;
+use snn::escape::{Codec, EscapeConfig, EscapeNetwork, benchmark_strikes_deg};
+use snn::{LstsqL2, SnnError, checked_count};
+
+/// Command line.
+#[derive(Parser, Debug)]
+#[command(about = "Cockroach escape reflex: spiking network predictions for 39 strike angles")]
+struct Args {
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Neurons per stage (4 stages).
+    #[arg(long, default_value_t = 100, allow_negative_numbers = true)]
+    neurons: i64,
+    /// Simulated seconds per strike angle.
+    #[arg(long, default_value_t = 0.4, allow_negative_numbers = true)]
+    seconds: f64,
+    /// LstsqL2 regularisation.
+    #[arg(long, default_value_t = 0.1)]
+    reg: f64,
+    /// Encode angles as (cos, sin) instead of the paper's 1-D value.
+    #[arg(long)]
+    cos_sin: bool,
+    /// Network seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+}
+
+fn main() {
+    let args = Args::parse();
+    if let Err(e) = run(&args) {
+        eprintln!("error: {e}");
+        std::process::exit(2);
+    }
+}
+
+fn run(args: &Args) -> Result<(), SnnError> {
+    let config = EscapeConfig {
+        neurons_per_stage: checked_count("--neurons", args.neurons)?,
+        hold_s: args.seconds,
+        solver: LstsqL2::new(args.reg),
+        codec: if args.cos_sin { Codec::CosSin } else { Codec::Linear1d },
+        seed: args.seed,
+        ..EscapeConfig::default()
+    };
+    let t0 = Instant::now();
+    let net = EscapeNetwork::build(&config)?;
+    let build_wall_s = t0.elapsed().as_secs_f64();
+    let strikes = benchmark_strikes_deg();
+    let t1 = Instant::now();
+    let eval = net.evaluate(&strikes)?;
+    let run_wall_s = t1.elapsed().as_secs_f64();
+    let simulated_s = strikes.len() as f64 * config.hold_s;
+    if args.json {
+        let predictions: Vec<_> = eval
+            .predictions
+            .iter()
+            .map(|p| {
+                serde_json::json!({
+                    "strike_deg": p.strike_deg,
+                    "target_deg": p.target_deg,
+                    "pivot_deg": p.pivot_deg,
+                })
+            })
+            .collect();
+        let out = serde_json::json!({
+            "predictions": predictions,
+            "mae_deg": eval.mae_deg,
+            "circular_mae_deg": eval.circular_mae_deg,
+            "max_error_deg": eval.max_error_deg,
+            "per_step_mae_deg": eval.per_step_mae_deg,
+            "share_turns_away": eval.share_turns_away,
+            "stage_rates_hz": eval.stage_rates_hz,
+            "neurons_per_stage": config.neurons_per_stage,
+            "simulated_s": simulated_s,
+            "build_wall_s": build_wall_s,
+            "run_wall_s": run_wall_s,
+        });
+        println!("{out}");
+    } else {
+        println!("strike_deg  target_deg  pivot_deg");
+        for p in &eval.predictions {
+            println!("{:>10.1}  {:>10.1}  {:>9.2}", p.strike_deg, p.target_deg, p.pivot_deg);
+        }
+        println!(
+            "MAE {:.3} deg (circular {:.3}, max {:.3}, per step {:.3}); turns away {:.1} %",
+            eval.mae_deg,
+            eval.circular_mae_deg,
+            eval.max_error_deg,
+            eval.per_step_mae_deg,
+            100.0 * eval.share_turns_away
+        );
+        println!(
+            "stage rates (Hz): GI {:.1}, AG {:.1}, VNC {:.1}, TG {:.1}",
+            eval.stage_rates_hz[0], eval.stage_rates_hz[1], eval.stage_rates_hz[2], eval.stage_rates_hz[3]
+        );
+        println!(
+            "{} neurons, {:.1} s simulated: build {:.4} s, run {:.4} s wall ({:.0}x real time)",
+            net.n_neurons(),
+            simulated_s,
+            build_wall_s,
+            run_wall_s,
+            simulated_s / run_wall_s
+        );
+    }
+    Ok(())
+}
