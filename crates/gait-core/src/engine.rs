@@ -1,27 +1,42 @@
 //! The gait engine: body command and contacts in, 18 joint targets out.
 //!
 //! One [`GaitEngine::tick`] does, in order: validate the inputs; slew the
-//! body velocity within the acceleration limits; pick the gait (fixed, in
-//! transition, or from the speed); choose the stepping frequency so that no
-//! stride exceeds `max_stride_m`; advance the coupled oscillators; end
+//! body velocity within the acceleration limits (towards the command, scaled
+//! down if a stance foot could not otherwise stay in its workspace); pick
+//! the gait (fixed, in transition, or from the speed); choose the stepping
+//! frequency so that no stance stroke exceeds `max_stride_m` (rate-limited,
+//! so touch-down targets never jump); advance the coupled oscillators; end
 //! swings (phase reached the end of swing, or early touch-down sensed);
-//! start swings at each leg's phase wrap unless a gate holds it; move the
-//! feet (stance: straight line with the ground; swing: smooth curve to the
-//! next touch-down point); solve the inverse kinematics. State is committed
-//! only when every step succeeded, so an error leaves the engine unchanged.
+//! start swings at each leg's phase wrap or posterior extreme position
+//! unless a gate holds it; move the feet (stance: straight line with the
+//! ground; swing: smooth curve to the next touch-down point); solve the
+//! inverse kinematics. State is committed only when every step succeeded,
+//! so an error leaves the engine unchanged.
 //!
 //! Lift-off gates (a held leg keeps its phase just before the wrap):
 //! - feet-down gate: a leg never lifts if fewer than the gait's minimum
 //!   number of feet (3 during a transition or in the speed-driven mode)
 //!   would stay on the ground. No timeout: this is the safety invariant.
-//! - neighbour gate (Walknet rules 1 and the load rule): a leg does not lift
+//! - neighbour gate (Walknet rule 1 and the load rule): a leg does not lift
 //!   while an anterior, posterior or contralateral neighbour swings, or,
 //!   with contact sensing, has no ground contact; at most
 //!   `max_liftoff_delay_cycles`, then the leg lifts anyway.
 //!
-//! Early touch-down: with contact sensing, contact in the second half of a
-//! swing ends it where the foot is, and resets the leg's phase to the start
-//! of stance.
+//! Posterior extreme position (Cruse's PEP): a stance foot that has moved
+//! 85 % of `max_stride_m` from its neutral point lifts off at once (feet-down
+//! gate permitting), whatever its phase; the coupling then pulls the phase
+//! back into the pattern.
+//!
+//! Early touch-down: with contact sensing, contact late in a swing (the foot
+//! within a quarter of the lift height of its path) ends it where the foot
+//! is, and resets the leg's phase to the start of stance.
+//!
+//! Workspace: [`EngineConfig::validate`] checks that every foot reaches a
+//! disc of radius `max_stride_m` around its neutral point (on the ground and
+//! raised by an early touch-down) and every swing from its edge. The body
+//! velocity is planned so stance feet stay inside; if a foot would still
+//! leave it (only when a gate holds a leg at the edge), the body is slowed
+//! at once, the one case where the acceleration limits give way.
 
 use crate::command::{BodyCommand, CommandLimits};
 use crate::error::{Error, in_range};
@@ -35,6 +50,10 @@ use crate::trajectory;
 /// A stance foot this far from its neutral point (as a fraction of the
 /// workspace radius `max_stride_m`), moving outward, lifts off at once.
 const PEP_FRACTION: f32 = 0.85;
+
+/// Early touch-down counts only while the swing foot is within this
+/// fraction of the lift height above its straight path (late swing).
+const EARLY_TOUCHDOWN_LIFT: f32 = 0.25;
 
 /// Largest accepted time step (s).
 pub const MAX_DT_S: f32 = 0.05;
@@ -96,7 +115,7 @@ impl Default for EngineConfig {
             geometry: RobotGeometry::phantomx(),
             mode: GaitMode::Fixed(Gait::tripod()),
             stand_height_m: 0.09,
-            foot_radius_m: 0.15,
+            foot_radius_m: 0.16,
             lift_height_m: 0.038,
             max_stride_m: 0.06,
             min_frequency_hz: 0.8,
@@ -152,18 +171,22 @@ impl EngineConfig {
         for leg in Leg::ALL {
             let n = neutral[leg.index()];
             self.geometry.inverse(leg, n)?;
-            for k in 0..16 {
-                let (s, c) = math::sin_cos(k as f32 * math::TAU / 16.0);
-                let r = self.max_stride_m;
-                let edge = [n[0] + r * c, n[1] + r * s, n[2]];
-                self.geometry.inverse(leg, edge)?;
-                // Swing from the edge of the workspace to the farthest
-                // touch-down point on the other side.
-                let opposite = [n[0] - 0.5 * r * c, n[1] - 0.5 * r * s, n[2]];
-                for i in 1..20 {
-                    let u = i as f32 / 20.0;
-                    let p = trajectory::swing_point(edge, opposite, self.lift_height_m, u);
-                    self.geometry.inverse(leg, p)?;
+            // On the ground, and raised as far as an early touch-down leaves
+            // a stance foot.
+            for raised_m in [0.0, EARLY_TOUCHDOWN_LIFT * self.lift_height_m] {
+                for k in 0..16 {
+                    let (s, c) = math::sin_cos(k as f32 * math::TAU / 16.0);
+                    let r = self.max_stride_m;
+                    let edge = [n[0] + r * c, n[1] + r * s, n[2] + raised_m];
+                    self.geometry.inverse(leg, edge)?;
+                    // Swing from the edge of the workspace to the farthest
+                    // touch-down point on the other side.
+                    let opposite = [n[0] - 0.5 * r * c, n[1] - 0.5 * r * s, n[2]];
+                    for i in 1..20 {
+                        let u = i as f32 / 20.0;
+                        let p = trajectory::swing_point(edge, opposite, self.lift_height_m, u);
+                        self.geometry.inverse(leg, p)?;
+                    }
                 }
             }
         }
@@ -461,7 +484,11 @@ impl GaitEngine {
                 continue;
             }
             let u = (proposed[i] / swing_frac).max(leg.swing_u);
-            let touched = inputs.contacts.is_some_and(|c| c[i]) && leg.swing_u > 0.5;
+            // Only late in swing, with the foot near its path to the ground,
+            // so that the stance that follows stays in the checked workspace.
+            let touched = inputs.contacts.is_some_and(|c| c[i])
+                && leg.swing_u > 0.5
+                && trajectory::lift_profile(leg.swing_u) <= EARLY_TOUCHDOWN_LIFT;
             if u >= 1.0 || touched {
                 leg.stance = true;
                 leg.held_s = 0.0;

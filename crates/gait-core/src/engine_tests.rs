@@ -380,13 +380,23 @@ fn early_touch_down_ends_the_swing_where_the_foot_is() {
     let mut e = GaitEngine::new(EngineConfig::default()).unwrap();
     let walk = cmd(0.08, 0.0, 0.0);
     run(&mut e, &walk, 4.0, DT);
-    // Wait for LF to be in the second half of its swing.
+    // Contact in mid-swing (s2, foot still high) is not a touch-down.
     let i = Leg::LF.index();
     loop {
         let o = *e.tick(DT, &walk).unwrap();
         if o.limb_state[i] == LimbState::S2 {
             break;
         }
+    }
+    let mut contacts = e.output().stance;
+    contacts[i] = true;
+    let o = *e
+        .tick(DT, &Inputs::with_contacts(walk.command, contacts))
+        .unwrap();
+    assert!(!o.stance[i], "mid-swing contact ended the swing");
+    // Late in swing it is.
+    while e.state.legs[i].swing_u < 0.85 {
+        e.tick(DT, &walk).unwrap();
     }
     let before = e.output().foot_body_m[i];
     let ground_z = e.neutral_feet_m()[i][2];
@@ -403,6 +413,28 @@ fn early_touch_down_ends_the_swing_where_the_foot_is() {
     assert!(o.foot_body_m[i][2] > ground_z + 0.001);
     // The phase was reset to the start of stance.
     assert!(circ_close(o.phase[i], 1.0 - o.duty_factor, 0.02));
+}
+
+#[test]
+fn stuck_contact_sensors_never_stop_the_walk() {
+    for stuck in [true, false] {
+        for kind in GaitKind::ALL {
+            let mut e = GaitEngine::new(EngineConfig::with_gait(kind.gait())).unwrap();
+            let c = BodyCommand::new(0.1, -0.02, 0.3).unwrap();
+            let walk = Inputs::with_contacts(c, [stuck; 6]);
+            for _ in 0..5000 {
+                let o = e.tick(DT, &walk).unwrap();
+                assert!(stance_count(o) >= 3);
+            }
+            // Still stepping.
+            let outs = run(&mut e, &walk, 4.0, DT);
+            assert!(
+                lift_offs(&outs).iter().all(|l| l.len() >= 2),
+                "{} stuck {stuck}",
+                kind.name()
+            );
+        }
+    }
 }
 
 #[test]
