@@ -6,11 +6,11 @@ CARGO ?= cargo
 THUMB := thumbv7em-none-eabihf
 OUT ?= out
 
-.PHONY: test lint rust-test doc bench paper
+.PHONY: test lint rust-test doc bench paper nostd size bench-gait
 
 ## All checks: formatting, lints, Rust tests, docs, no_std and size budgets,
 ## Python tests.
-test: lint rust-test doc
+test: lint rust-test doc nostd size
 
 lint:
 	$(CARGO) fmt --all -- --check
@@ -23,8 +23,38 @@ doc:
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --workspace --no-deps
 
 ## Benchmarks side by side with their peers (each target installs its peer).
-bench:
+bench: bench-gait
 
 ## The main job: both experiments end to end.
 paper:
 	$(CARGO) run --release --example paper -- --out $(OUT)
+
+## gait-core without std: the thumbv7em build (when the target is installed)
+## and a host static library that fails to link if std leaks in.
+CHECKS_DIR = $(abspath $(or $(CARGO_TARGET_DIR),target))/checks
+HAVE_THUMB = $(shell rustup target list --installed 2>/dev/null | grep -qx $(THUMB) && echo yes)
+nostd:
+ifeq ($(HAVE_THUMB),yes)
+	$(CARGO) build -p gait-core --target $(THUMB) --release
+else
+	@echo "note: target $(THUMB) is not installed (rustup target add $(THUMB)); falling back to the host no_std check only"
+endif
+	$(CARGO) build --manifest-path checks/nostd-host/Cargo.toml --release --target-dir $(CHECKS_DIR)
+
+## Firmware-like probe (full engine tick) for thumbv7em: text budget 16 KiB.
+SIZE_BUDGET_BYTES := 16384
+size:
+ifeq ($(HAVE_THUMB),yes)
+	$(CARGO) build --manifest-path checks/size-probe/Cargo.toml --release --target $(THUMB) --target-dir $(CHECKS_DIR)
+	python3 checks/elf_text_size.py $(CHECKS_DIR)/$(THUMB)/release/gait-core-size-probe $(SIZE_BUDGET_BYTES)
+else
+	@echo "note: target $(THUMB) is not installed (rustup target add $(THUMB)); cannot build the size probe, skipping the size budget"
+endif
+
+## gait-core ticks vs flygym's CPGNetwork.step (own venv), ratios in one run.
+BENCH_GAIT_VENV := .venv-bench-gait
+bench-gait:
+	test -x $(BENCH_GAIT_VENV)/bin/python || python3 -m venv $(BENCH_GAIT_VENV)
+	$(BENCH_GAIT_VENV)/bin/pip install -q flygym-gymnasium==1.3.2 networkx tqdm
+	$(CARGO) bench -p gait-core --bench gait
+	$(BENCH_GAIT_VENV)/bin/python benches/peers/flygym_cpg.py --criterion $(abspath $(or $(CARGO_TARGET_DIR),target))/criterion
