@@ -13,8 +13,12 @@ pub mod sim;
 pub use error::SimError;
 pub use robot::{JointMapping, LegGeometry, RobotDescription};
 pub use sim::{BodyState, FootContact, ServoParams, Sim, SimConfig, WallBox};
+pub mod experiments;
+pub mod mcap_log;
 pub mod metrics;
+pub mod plot;
 pub mod walker;
 
+pub use mcap_log::McapLog;
 pub use metrics::{Recorder, Summary};
 pub use walker::{Walker, WalkerConfig};

@@ -99,7 +99,8 @@ pub struct Summary {
     pub rms_roll_pitch_deg: [f64; 2],
     /// Number of falls (base below half the nominal height or tilted over 40 degrees).
     pub falls: u32,
-    /// Measured duty factor per leg (fraction of steady-state ticks in contact), paper order.
+    /// Measured duty factor per leg: fraction of ticks in contact over whole stride cycles
+    /// (first to last lift-off after settling), paper order.
     pub duty_factor_measured: [f64; 6],
     /// Mean nominal duty factor of the gait over the same window.
     pub duty_factor_nominal: f64,
@@ -244,8 +245,18 @@ impl Recorder {
         };
         let nw = window.len() as f64;
         for leg in 0..6 {
+            // Over whole stride cycles (lift-off to lift-off), so that a partial cycle
+            // at either end of the window does not bias the figure.
+            let liftoffs: Vec<usize> = (1..window.len())
+                .filter(|&k| window[k - 1].contacts[leg] && !window[k].contacts[leg])
+                .collect();
+            let (a, b) = match liftoffs.as_slice() {
+                [first, .., last] => (*first, *last),
+                _ => (0, window.len()),
+            };
+            let span = &window[a..b];
             s.duty_factor_measured[leg] =
-                window.iter().filter(|x| x.contacts[leg]).count() as f64 / nw;
+                span.iter().filter(|x| x.contacts[leg]).count() as f64 / span.len().max(1) as f64;
         }
         s.duty_factor_nominal = window
             .iter()

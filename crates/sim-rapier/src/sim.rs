@@ -25,10 +25,12 @@ pub struct ServoParams {
 
 impl Default for ServoParams {
     fn default() -> Self {
-        // Stiff enough that a stance leg sags by well under a degree at AX-12A torques.
+        // Stiff like a digital servo's position loop: a loaded stance leg sags well
+        // under a millimetre, so touch-down and lift-off happen where the gait puts them
+        // (softer servos measurably lengthen the stance phase).
         Self {
-            stiffness_nm_per_rad: 40.0,
-            damping_nms_per_rad: 0.6,
+            stiffness_nm_per_rad: 150.0,
+            damping_nms_per_rad: 2.25,
             effort_scale: 1.0,
             velocity_limited: true,
         }
@@ -62,7 +64,7 @@ impl Default for SimConfig {
             servo: ServoParams::default(),
             ground_friction: 1.0,
             robot_friction: 1.0,
-            contact_force_threshold_n: 0.3,
+            contact_force_threshold_n: 1.0,
             max_body_speed_m_s: 20.0,
         }
     }

@@ -8,6 +8,9 @@ use gait_core::{
 };
 
 use crate::SimError;
+use std::fs::File;
+
+use crate::mcap_log::McapLog;
 use crate::metrics::{Recorder, Sample, Summary};
 use crate::robot::RobotDescription;
 use crate::sim::{Sim, SimConfig};
@@ -28,9 +31,9 @@ pub struct WalkerConfig {
 impl Default for WalkerConfig {
     fn default() -> Self {
         let mut engine = EngineConfig::default();
-        // Our robot's servos allow a faster walk than gait-core's conservative default.
+        // Our robot's servos allow a faster walk than gait-core's conservative default
+        // (its yaw-rate limit stays: faster turns on the spot leave the tibia's range).
         engine.limits.max_speed_m_s = 0.25;
-        engine.limits.max_yaw_rate_rad_s = 1.2;
         Self {
             sim: SimConfig::default(),
             engine,
@@ -76,6 +79,7 @@ pub struct Walker {
     config: WalkerConfig,
     recorder: Recorder,
     last: TickInfo,
+    log: Option<McapLog<File>>,
 }
 
 impl std::fmt::Debug for Walker {
@@ -120,6 +124,7 @@ impl Walker {
                 stance: out.stance,
                 velocity: out.velocity,
             },
+            log: None,
         })
     }
 
@@ -224,7 +229,35 @@ impl Walker {
             stability_margin_m: margin,
             duty_factor_nominal: out.duty_factor,
         });
+        if self.sim.touches_wall() {
+            self.recorder.wall_contact_ticks += 1;
+        }
+        if let Some(log) = &mut self.log {
+            log.maybe_log(&self.sim, &self.last)?;
+        }
         Ok(&self.last)
+    }
+
+    /// Logs the run to an MCAP file from now on (walls and route set on the log first).
+    pub fn attach_log(&mut self, mut log: McapLog<File>) {
+        let walls: Vec<_> = self.sim.walls().copied().collect();
+        if !walls.is_empty() {
+            log.set_walls(&walls);
+        }
+        self.log = Some(log);
+    }
+
+    /// Mutable access to the attached log.
+    pub fn log_mut(&mut self) -> Option<&mut McapLog<File>> {
+        self.log.as_mut()
+    }
+
+    /// Finishes the attached log (also after an error, so the file stays readable).
+    pub fn finish_log(&mut self) -> Result<(), SimError> {
+        match self.log.as_mut() {
+            Some(log) => log.finish(),
+            None => Ok(()),
+        }
     }
 
     /// Runs control ticks with a constant command for `seconds` of simulated time.

@@ -1,0 +1,206 @@
+//! Pictures of a run (SVG via plotters): the trajectory in the ground plane with
+//! the toad or the maze, and the gait diagram from the measured foot contacts.
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use crate::SimError;
+use crate::metrics::Sample;
+use crate::robot::LEG_NAMES;
+use crate::sim::WallBox;
+
+fn perr<E: std::fmt::Display>(e: E) -> SimError {
+    SimError::Plot(e.to_string())
+}
+
+/// What to draw besides the path.
+#[derive(Debug, Clone, Default)]
+pub struct Scene<'a> {
+    /// Maze walls.
+    pub walls: &'a [WallBox],
+    /// The toad.
+    pub toad_xy_m: Option<[f64; 2]>,
+    /// The planned route.
+    pub route_m: &'a [[f64; 2]],
+    /// Points to mark (e.g. the pose after each escape iteration).
+    pub marks_m: &'a [[f64; 2]],
+}
+
+/// Plots the body's path in the ground plane (x east, y north, equal axes).
+pub fn trajectory_svg(
+    path: &Path,
+    title: &str,
+    samples: &[Sample],
+    scene: &Scene,
+) -> Result<(), SimError> {
+    let mut pts: Vec<(f64, f64)> = samples
+        .iter()
+        .map(|s| (s.body.position_m[0] as f64, s.body.position_m[1] as f64))
+        .collect();
+    if pts.is_empty() {
+        pts.push((0.0, 0.0));
+    }
+    let mut all = pts.clone();
+    all.extend(scene.route_m.iter().map(|p| (p[0], p[1])));
+    if let Some(t) = scene.toad_xy_m {
+        all.push((t[0], t[1]));
+    }
+    for w in scene.walls {
+        all.push((
+            (w.center_m[0] - w.half_extents_m[0]) as f64,
+            (w.center_m[1] - w.half_extents_m[1]) as f64,
+        ));
+        all.push((
+            (w.center_m[0] + w.half_extents_m[0]) as f64,
+            (w.center_m[1] + w.half_extents_m[1]) as f64,
+        ));
+    }
+    let (mut x0, mut x1, mut y0, mut y1) = all
+        .iter()
+        .fold((f64::MAX, f64::MIN, f64::MAX, f64::MIN), |a, p| {
+            (a.0.min(p.0), a.1.max(p.0), a.2.min(p.1), a.3.max(p.1))
+        });
+    // Equal scale on both axes, with a margin.
+    let span = (x1 - x0).max(y1 - y0).max(0.2) * 1.1;
+    let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+    (x0, x1, y0, y1) = (
+        cx - span / 2.0,
+        cx + span / 2.0,
+        cy - span / 2.0,
+        cy + span / 2.0,
+    );
+    let root = SVGBackend::new(path, (720, 720)).into_drawing_area();
+    root.fill(&WHITE).map_err(perr)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(50)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(perr)?;
+    chart
+        .configure_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .draw()
+        .map_err(perr)?;
+    for w in scene.walls {
+        let a = (
+            (w.center_m[0] - w.half_extents_m[0]) as f64,
+            (w.center_m[1] - w.half_extents_m[1]) as f64,
+        );
+        let b = (
+            (w.center_m[0] + w.half_extents_m[0]) as f64,
+            (w.center_m[1] + w.half_extents_m[1]) as f64,
+        );
+        chart
+            .draw_series(std::iter::once(Rectangle::new(
+                [a, b],
+                RGBColor(140, 140, 150).filled(),
+            )))
+            .map_err(perr)?;
+    }
+    if !scene.route_m.is_empty() {
+        chart
+            .draw_series(LineSeries::new(
+                scene.route_m.iter().map(|p| (p[0], p[1])),
+                BLUE.mix(0.5).stroke_width(2),
+            ))
+            .map_err(perr)?
+            .label("route")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
+    }
+    chart
+        .draw_series(LineSeries::new(pts.iter().copied(), RED.stroke_width(2)))
+        .map_err(perr)?
+        .label("body path (measured)")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));
+    chart
+        .draw_series(
+            scene
+                .marks_m
+                .iter()
+                .map(|p| Circle::new((p[0], p[1]), 4, BLACK.filled())),
+        )
+        .map_err(perr)?;
+    if let Some(t) = scene.toad_xy_m {
+        chart
+            .draw_series(std::iter::once(Circle::new(
+                (t[0], t[1]),
+                8,
+                GREEN.filled(),
+            )))
+            .map_err(perr)?
+            .label("toad")
+            .legend(|(x, y)| Circle::new((x + 10, y), 5, GREEN.filled()));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(perr)?;
+    root.present().map_err(perr)?;
+    Ok(())
+}
+
+/// Gait diagram: one row per leg, a bar wherever the foot was measured in contact.
+pub fn gait_diagram_svg(
+    path: &Path,
+    title: &str,
+    samples: &[Sample],
+    window_s: Option<[f64; 2]>,
+) -> Result<(), SimError> {
+    let (t0, t1) = match window_s {
+        Some([a, b]) => (a, b),
+        None => (
+            samples.first().map_or(0.0, |s| s.time_s),
+            samples.last().map_or(1.0, |s| s.time_s),
+        ),
+    };
+    let root = SVGBackend::new(path, (900, 320)).into_drawing_area();
+    root.fill(&WHITE).map_err(perr)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 20))
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(45)
+        .build_cartesian_2d(t0..t1.max(t0 + 1e-3), 0.0..6.0)
+        .map_err(perr)?;
+    chart
+        .configure_mesh()
+        .x_desc("time (s)")
+        .y_labels(6)
+        .y_label_formatter(&|y: &f64| {
+            let i = (5.5 - *y).floor() as i64;
+            if (0..6).contains(&i) {
+                LEG_NAMES[i as usize].to_string()
+            } else {
+                String::new()
+            }
+        })
+        .disable_y_mesh()
+        .draw()
+        .map_err(perr)?;
+    let dt = if samples.len() > 1 {
+        samples[1].time_s - samples[0].time_s
+    } else {
+        0.01
+    };
+    for leg in 0..6 {
+        let row = 5.0 - leg as f64;
+        let bars = samples
+            .iter()
+            .filter(|s| s.contacts[leg] && s.time_s >= t0 && s.time_s <= t1)
+            .map(move |s| {
+                Rectangle::new(
+                    [(s.time_s - dt, row + 0.15), (s.time_s, row + 0.85)],
+                    BLACK.filled(),
+                )
+            });
+        chart.draw_series(bars).map_err(perr)?;
+    }
+    root.present().map_err(perr)?;
+    Ok(())
+}

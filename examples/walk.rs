@@ -1,0 +1,102 @@
+//! The physical hexapod walking in rapier3d under gait-core's closed loop.
+//!
+//! ```sh
+//! cargo run --release --example walk -- --gait tripod --seconds 10 --json
+//! cargo run --release --example walk -- --gait wave --yaw-rate 0.3 --mcap /tmp/walk.mcap
+//! ```
+//!
+//! Prints the run's metrics (distance, speed, heading, height, roll/pitch, falls,
+//! measured duty factor per leg, stability margin) with `physics_steps`, `dt` and
+//! `wall_seconds` of the simulation loop.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::Parser;
+use gait_core::{BodyCommand, GaitKind, GaitMode};
+use sim_rapier::{McapLog, RobotDescription, Walker, WalkerConfig};
+
+/// Command-line arguments.
+#[derive(Debug, Parser)]
+#[command(about = "Walk the simulated hexapod and print the run's metrics")]
+struct Args {
+    /// Gait: tripod, tetrapod (ripple) or wave.
+    #[arg(long, default_value = "tripod")]
+    gait: String,
+    /// Simulated seconds.
+    #[arg(long, default_value_t = 10.0)]
+    seconds: f64,
+    /// Forward speed command, m/s.
+    #[arg(long, default_value_t = 0.15)]
+    vx: f32,
+    /// Yaw-rate command, rad/s (positive = counter-clockwise).
+    #[arg(long, default_value_t = 0.0)]
+    yaw_rate: f32,
+    /// Physics time step, seconds.
+    #[arg(long, default_value_t = 1.0 / 240.0)]
+    dt: f32,
+    /// Physics steps per control tick.
+    #[arg(long, default_value_t = 2)]
+    steps_per_control: u32,
+    /// Solver iterations per physics step.
+    #[arg(long, default_value_t = 2)]
+    solver_iterations: usize,
+    /// A URDF other than assets/hexapod.urdf (joints named by the convention).
+    #[arg(long)]
+    urdf: Option<PathBuf>,
+    /// Write an MCAP log here.
+    #[arg(long)]
+    mcap: Option<PathBuf>,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args = Args::parse();
+    let kind = GaitKind::from_name(&args.gait).ok_or_else(|| format!("unknown gait `{}`", args.gait))?;
+    let desc = match &args.urdf {
+        Some(p) => RobotDescription::from_urdf_file(p, Default::default())?,
+        None => RobotDescription::hexapod()?,
+    };
+    let mut config = WalkerConfig::default();
+    config.engine.mode = GaitMode::Fixed(kind.gait());
+    config.sim.dt_s = args.dt;
+    config.sim.solver_iterations = args.solver_iterations;
+    config.physics_steps_per_control = args.steps_per_control;
+    let mut walker = Walker::new(desc, config)?;
+    if let Some(path) = &args.mcap {
+        walker.attach_log(McapLog::create(path, 30.0)?);
+    }
+    let command = BodyCommand::new(args.vx, 0.0, args.yaw_rate)?;
+    let start = Instant::now();
+    let result = walker.run(command, args.seconds);
+    let wall_seconds = start.elapsed().as_secs_f64();
+    // Finish the log even if the run failed, so the file stays readable.
+    walker.finish_log()?;
+    result?;
+    let mut summary = walker.summary();
+    summary.wall_seconds = wall_seconds;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        println!(
+            "{} for {:.1} s: {:.3} m at {:.3} m/s ({:.2} body lengths/s), heading change {:.2} deg, \
+             height {:.4} m (nominal {:.4}), falls {}, duty factor {:?}, {} physics steps in {:.3} s ({:.0}x real time)",
+            kind.name(),
+            summary.duration_s,
+            summary.distance_m,
+            summary.mean_speed_m_s,
+            summary.mean_speed_body_lengths_s,
+            summary.heading_change_deg,
+            summary.mean_height_m,
+            summary.nominal_height_m,
+            summary.falls,
+            summary.duty_factor_measured.map(|d| (d * 100.0).round() / 100.0),
+            summary.physics_steps,
+            wall_seconds,
+            summary.duration_s / wall_seconds
+        );
+    }
+    Ok(())
+}
