@@ -23,7 +23,7 @@ doc:
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --workspace --no-deps
 
 ## Benchmarks side by side with their peers (each target installs its peer).
-bench: bench-gait
+bench: bench-gait bench-qmaze
 
 ## The main job: both experiments end to end.
 paper:
@@ -58,3 +58,13 @@ bench-gait:
 	$(BENCH_GAIT_VENV)/bin/pip install -q flygym-gymnasium==1.3.2 networkx tqdm
 	$(CARGO) bench -p gait-core --bench gait
 	$(BENCH_GAIT_VENV)/bin/python benches/peers/flygym_cpg.py --criterion $(abspath $(or $(CARGO_TARGET_DIR),target))/criterion
+
+## Q-learning maze: the reference algorithm in Python with a pandas table (as
+## the reference code), the same with numpy, and qmaze, on the same maze and
+## episode count in one run; prints steps/s and the ratios.
+.PHONY: bench-qmaze
+bench-qmaze:
+	test -x .venv-bench-qmaze/bin/python || python3 -m venv .venv-bench-qmaze
+	.venv-bench-qmaze/bin/python -m pip install -q pandas numpy
+	$(CARGO) build --release --example qmaze
+	.venv-bench-qmaze/bin/python benches/peers/qmaze_peer.py --ours "$(CARGO) run --quiet --release --example qmaze --"

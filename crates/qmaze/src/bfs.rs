@@ -88,12 +88,12 @@ pub fn shortest_routes(maze: &Maze, limit: usize) -> Vec<Route> {
             return;
         }
         for action in Action::ALL {
-            if let Some(prev) = maze.neighbour(cell, action) {
-                if dist[maze.index(prev)] == Some(d - 1) {
-                    stack.push(prev);
-                    walk(maze, dist, stack, routes, limit);
-                    stack.pop();
-                }
+            if let Some(prev) = maze.neighbour(cell, action)
+                && dist[maze.index(prev)] == Some(d - 1)
+            {
+                stack.push(prev);
+                walk(maze, dist, stack, routes, limit);
+                stack.pop();
             }
         }
     }

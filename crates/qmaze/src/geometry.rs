@@ -113,7 +113,7 @@ impl Geometry {
     /// or `None` if it is not on a cell corner.
     pub fn cell_at_pixel(&self, xy_px: [u64; 2]) -> Option<Cell> {
         let px = u64::from(self.cell_px);
-        (xy_px[0] % px == 0 && xy_px[1] % px == 0)
+        (xy_px[0].is_multiple_of(px) && xy_px[1].is_multiple_of(px))
             .then(|| Cell::new((xy_px[0] / px) as usize, (xy_px[1] / px) as usize))
     }
 

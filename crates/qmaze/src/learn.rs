@@ -4,7 +4,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::rewards::{Outcome, RewardScheme, transition, transition_with};
+use crate::rewards::{Outcome, RewardScheme, transition_with};
 use crate::{Action, Cell, Maze, Route};
 
 /// The learning rule.
@@ -110,7 +110,7 @@ impl Config {
 
 /// Action values: one row of four (up, down, right, left) per cell.
 /// Rows of walls and the goal stay zero (terminal or never entered).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct QTable {
     width: usize,
     rows: Vec<[f64; 4]>,
@@ -139,8 +139,8 @@ impl QTable {
     pub fn best_action(&self, cell: Cell) -> Action {
         let row = self.row(cell);
         let mut best = 0;
-        for i in 1..4 {
-            if row[i] > row[best] {
+        for (i, &v) in row.iter().enumerate().skip(1) {
+            if v > row[best] {
                 best = i;
             }
         }
@@ -198,7 +198,7 @@ pub enum GreedyError {
 }
 
 /// What training produced.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Training {
     /// The final Q-table.
     pub q: QTable,
@@ -229,13 +229,14 @@ impl Training {
     /// The route of the greedy policy after training (ties to the first
     /// action in reference order), from start to goal.
     pub fn greedy_route(&self, maze: &Maze) -> Result<Route, GreedyError> {
+        let goal_moves = crate::bfs::distances_from(maze, maze.goal());
         let mut visited = vec![false; maze.cell_count()];
         let mut cell = maze.start();
         let mut cells = vec![cell];
         visited[maze.index(cell)] = true;
         while cell != maze.goal() {
             let action = self.q.best_action(cell);
-            let t = transition(maze, cell, action);
+            let t = transition_with(maze, &goal_moves, cell, action);
             match t.outcome {
                 Outcome::Wall => return Err(GreedyError::HitsWall { cell, action }),
                 Outcome::Border => return Err(GreedyError::Loops { cell }),

@@ -9,7 +9,7 @@ use crate::{Action, Cell, Geometry, Maze};
 /// A walk through the maze: a sequence of cells, each one move from the
 /// previous. Routes built by this crate start at the start and end at the
 /// goal; a route recorded in training may revisit cells.
-#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize)]
 pub struct Route {
     cells: Vec<Cell>,
 }
