@@ -47,6 +47,9 @@ struct Args {
     /// Write an MCAP log here.
     #[arg(long)]
     mcap: Option<PathBuf>,
+    /// Write the 18 joint targets of every control tick as CSV here (for peer simulators).
+    #[arg(long)]
+    export_targets: Option<PathBuf>,
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
@@ -70,7 +73,34 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let command = BodyCommand::new(args.vx, 0.0, args.yaw_rate)?;
     let start = Instant::now();
-    let result = walker.run(command, args.seconds);
+    let result = if let Some(path) = &args.export_targets {
+        let mut csv = String::from("t_s");
+        for leg in ["lh", "rh", "lm", "rm", "lf", "rf"] {
+            for joint in ["coxa", "femur", "tibia"] {
+                csv += &format!(",{leg}_{joint}_joint");
+            }
+        }
+        csv.push('\n');
+        let ticks = (args.seconds / walker.control_dt_s() as f64).round() as u64;
+        let mut result = Ok(());
+        for _ in 0..ticks {
+            let t = walker.sim().time_s();
+            if let Err(e) = walker.tick(command) {
+                result = Err(e);
+                break;
+            }
+            let q = walker.engine().output().joint_angles_rad;
+            csv += &format!("{t:.6}");
+            for v in q.iter().flatten() {
+                csv += &format!(",{v:.6}");
+            }
+            csv.push('\n');
+        }
+        std::fs::write(path, csv)?;
+        result
+    } else {
+        walker.run(command, args.seconds)
+    };
     let wall_seconds = start.elapsed().as_secs_f64();
     // Finish the log even if the run failed, so the file stays readable.
     walker.finish_log()?;

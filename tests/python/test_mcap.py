@@ -58,7 +58,7 @@ def test_message_counts_follow_the_log_rate(walk_run):
         for schema, channel, message in make_reader(f).iter_messages():
             counts[channel.topic] = counts.get(channel.topic, 0) + 1
             # Simulation time, not wall-clock time: the log starts near zero.
-            assert message.log_time <= int(SECONDS * 1e9) + 1
+            assert message.log_time <= int(SECONDS * 1e9) + 100_000
             assert message.log_time >= last_ns.get(channel.topic, 0)
             last_ns[channel.topic] = message.log_time
     expected = SECONDS * RATE_HZ

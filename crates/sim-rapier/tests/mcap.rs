@@ -1,0 +1,62 @@
+//! MCAP logs: byte-identical for the same run, readable after a run that failed.
+
+use gait_core::{BodyCommand, Gait};
+use sim_rapier::mcap_log::{SCHEMAS, TOPICS};
+use sim_rapier::{McapLog, Walker};
+
+fn temp(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("sim-rapier-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+fn logged_walk(path: &std::path::Path, seconds: f64) -> Walker {
+    let mut w = Walker::hexapod(Gait::tripod()).unwrap();
+    w.attach_log(McapLog::create(path, 30.0).unwrap());
+    w.run(BodyCommand::new(0.15, 0.0, 0.1).unwrap(), seconds).unwrap();
+    w
+}
+
+#[test]
+fn same_run_gives_byte_identical_mcap() {
+    let (a, b) = (temp("a.mcap"), temp("b.mcap"));
+    logged_walk(&a, 2.0).finish_log().unwrap();
+    logged_walk(&b, 2.0).finish_log().unwrap();
+    let (ba, bb) = (std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    assert!(ba.len() > 10_000);
+    assert!(ba == bb, "MCAP files differ");
+}
+
+#[test]
+fn log_of_a_failed_run_is_readable_with_every_topic() {
+    let path = temp("failed.mcap");
+    let mut w = logged_walk(&path, 1.5);
+    let nan = BodyCommand { vx_m_s: f32::NAN, vy_m_s: 0.0, yaw_rate_rad_s: 0.0 };
+    assert!(w.tick(nan).is_err());
+    w.finish_log().unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().expect("summary written");
+    let mut topics: Vec<(String, String)> = summary
+        .channels
+        .values()
+        .map(|c| (c.topic.clone(), c.schema.as_ref().unwrap().name.clone()))
+        .collect();
+    topics.sort();
+    let mut expected: Vec<(String, String)> = TOPICS.iter().zip(SCHEMAS).map(|(t, s)| (t.to_string(), s.to_string())).collect();
+    expected.sort();
+    assert_eq!(topics, expected);
+    let mut tf = 0;
+    let mut last_ns = 0;
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        if m.channel.topic == "/tf" {
+            tf += 1;
+            assert!(m.log_time >= last_ns);
+            last_ns = m.log_time;
+        }
+    }
+    // 30 Hz over 1.5 s of simulated time, stamped with simulation time.
+    assert!((44..=47).contains(&tf), "{tf}");
+    // (dt is an f32: allow its rounding, far below one physics step.)
+    assert!(last_ns <= 1_500_010_000, "{last_ns}");
+}

@@ -1,0 +1,69 @@
+//! Soak test: a long simulated walk with random command and gait changes must finish
+//! without a fall, a NaN or a diverged simulation.
+//!
+//! ```sh
+//! cargo run --release --example soak -- --minutes 10 --seed 1
+//! ```
+
+use std::time::Instant;
+
+use clap::Parser;
+use gait_core::{BodyCommand, GaitKind};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use sim_rapier::Walker;
+
+/// Command-line arguments.
+#[derive(Debug, Parser)]
+#[command(about = "Long random walk in physics: fails on a fall or divergence")]
+struct Args {
+    /// Simulated minutes.
+    #[arg(long, default_value_t = 10.0)]
+    minutes: f64,
+    /// Seconds between command changes.
+    #[arg(long, default_value_t = 5.0)]
+    change_every_s: f64,
+    /// Random seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args = Args::parse();
+    let mut rng = ChaCha8Rng::seed_from_u64(args.seed);
+    let mut walker = Walker::hexapod(GaitKind::Tripod.gait())?;
+    let segments = (args.minutes * 60.0 / args.change_every_s).ceil() as usize;
+    let start = Instant::now();
+    for k in 0..segments {
+        let command = BodyCommand::new(
+            rng.random_range(-0.08..0.15),
+            rng.random_range(-0.04..0.04),
+            rng.random_range(-0.4..0.4),
+        )?;
+        if rng.random_bool(0.2) {
+            let kind = [GaitKind::Tripod, GaitKind::Tetrapod, GaitKind::Wave][rng.random_range(0..3)];
+            walker.set_gait(kind.gait());
+        }
+        walker.run(command, args.change_every_s)?;
+        let s = walker.sim().body_state();
+        if walker.recorder().is_fallen(&s) {
+            return Err(format!("fell in segment {k} at t = {:.1} s with {command:?}", walker.sim().time_s()).into());
+        }
+    }
+    let summary = walker.summary();
+    println!(
+        "soak: {:.0} s simulated in {:.1} s ({:.0}x real time), {} physics steps, falls {}, path {:.1} m, height {:.4}..{:.4} m",
+        summary.duration_s,
+        start.elapsed().as_secs_f64(),
+        summary.duration_s / start.elapsed().as_secs_f64(),
+        summary.physics_steps,
+        summary.falls,
+        summary.path_length_m,
+        summary.height_range_m[0],
+        summary.height_range_m[1]
+    );
+    if summary.falls > 0 {
+        return Err("the robot fell".into());
+    }
+    Ok(())
+}
