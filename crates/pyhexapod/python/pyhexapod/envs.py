@@ -1,0 +1,266 @@
+"""Gymnasium environments over the Rust simulation.
+
+- ``pyhexapod/HexapodWalk-v0`` (:class:`HexapodWalkEnv`): the hexapod in rapier3d
+  under gait-core. The action is a body command, either a velocity
+  ``(vx_m_s, vy_m_s, yaw_rate_rad_s)`` (``command="velocity"``) or a speed and a
+  world heading ``(speed_m_s, heading_rad)`` (``command="heading"``). The task:
+  walk at a target velocity drawn at reset (part of the observation). Episodes
+  end when the body falls (terminated) or after ``max_episode_steps``
+  (truncated, by the registered TimeLimit).
+- ``pyhexapod/HexapodMaze-v0`` (:class:`HexapodMazeEnv`): the paper's Q-learning
+  maze, ``Discrete(4)`` actions (0 up, 1 down, 2 right, 3 left) and the cell
+  index as observation, with the maze's own transitions and rewards.
+- :class:`HexapodWalkVecEnv`: ``num_envs`` walkers stepped together in Rust
+  threads (``gymnasium.make_vec("pyhexapod/HexapodWalk-v0", num_envs=8,
+  vectorization_mode="vector_entry_point")``).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from ._pyhexapod import OBS_LEN, Maze, VecWalker, Walker
+
+#: Largest forward / lateral command of the action space (m/s) and yaw rate (rad/s).
+MAX_SPEED_M_S = 0.15
+MAX_YAW_RATE_RAD_S = 1.0
+#: Heading controller gain (1/s) of ``command="heading"``.
+HEADING_GAIN = 2.0
+
+
+def _velocity_space() -> spaces.Box:
+    high = np.array([MAX_SPEED_M_S, MAX_SPEED_M_S, MAX_YAW_RATE_RAD_S], dtype=np.float64)
+    return spaces.Box(-high, high, dtype=np.float64)
+
+
+def _heading_space() -> spaces.Box:
+    return spaces.Box(
+        np.array([0.0, -np.pi], dtype=np.float64),
+        np.array([MAX_SPEED_M_S, np.pi], dtype=np.float64),
+        dtype=np.float64,
+    )
+
+
+def _observation_space() -> spaces.Box:
+    return spaces.Box(-np.inf, np.inf, shape=(OBS_LEN + 3,), dtype=np.float64)
+
+
+def _wrap(a: float) -> float:
+    return float((a + np.pi) % (2.0 * np.pi) - np.pi)
+
+
+class _Task:
+    """The walking task shared by the single and the vector env."""
+
+    def __init__(self, command: str, ticks_per_step: int) -> None:
+        if command not in ("velocity", "heading"):
+            raise ValueError(f'command must be "velocity" or "heading", got {command!r}')
+        if ticks_per_step < 1:
+            raise ValueError(f"ticks_per_step must be >= 1, got {ticks_per_step}")
+        self.command = command
+        self.ticks_per_step = ticks_per_step
+        self.action_space = _velocity_space() if command == "velocity" else _heading_space()
+
+    def body_command(self, action: Any, yaw_rad: float) -> np.ndarray:
+        """The (vx, vy, yaw rate) body command for an action (checked against the action space)."""
+        a = np.asarray(action, dtype=np.float64)
+        if a.shape != self.action_space.shape:
+            raise ValueError(f"action must have shape {self.action_space.shape}, got {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"action must be finite, got {a}")
+        if self.command == "velocity":
+            return a
+        speed, heading = float(a[0]), float(a[1])
+        err = _wrap(heading - yaw_rad)
+        yaw_rate = float(np.clip(HEADING_GAIN * err, -MAX_YAW_RATE_RAD_S, MAX_YAW_RATE_RAD_S))
+        return np.array([speed, 0.0, yaw_rate])
+
+    @staticmethod
+    def sample_target(rng: np.random.Generator) -> np.ndarray:
+        """A target (vx, vy, yaw rate): mostly forward, a little turning."""
+        return np.array([rng.uniform(0.04, 0.12), 0.0, rng.uniform(-0.3, 0.3)])
+
+    @staticmethod
+    def reward(obs: np.ndarray, target: np.ndarray, fallen: bool) -> float:
+        """Tracking reward: velocity in the body frame against the target, an alive bonus, a fall penalty."""
+        yaw = obs[5]
+        vx_w, vy_w = obs[6], obs[7]
+        vx = np.cos(yaw) * vx_w + np.sin(yaw) * vy_w
+        vy = -np.sin(yaw) * vx_w + np.cos(yaw) * vy_w
+        yaw_rate = obs[11]
+        err = ((vx - target[0]) / 0.1) ** 2 + ((vy - target[1]) / 0.1) ** 2 + ((yaw_rate - target[2]) / 0.5) ** 2
+        return float(1.0 - 0.5 * err - (10.0 if fallen else 0.0))
+
+
+class HexapodWalkEnv(gym.Env):
+    """The simulated hexapod following a target body velocity (see the module docs).
+
+    Observation (float64, 51): the walker's 48 values (position (3), roll/pitch/yaw
+    (3), linear velocity (3), angular velocity (3), joint angles (18), foot contacts
+    (6), phase cos/sin (12); see :meth:`pyhexapod.Walker.observation`) and the
+    target (vx, vy, yaw rate). One env step is ``ticks_per_step`` control ticks.
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, command: str = "velocity", gait: str = "tripod", ticks_per_step: int = 4) -> None:
+        self._task = _Task(command, ticks_per_step)
+        self.action_space = self._task.action_space
+        self.observation_space = _observation_space()
+        self._walker = Walker(gait)
+        self._target = np.zeros(3)
+
+    def _obs(self) -> np.ndarray:
+        return np.concatenate([self._walker.observation(), self._target])
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        super().reset(seed=seed)
+        self._walker.reset()
+        if options and "target" in options:
+            t = np.asarray(options["target"], dtype=np.float64)
+            if t.shape != (3,) or not np.all(np.isfinite(t)):
+                raise ValueError(f"options['target'] must be 3 finite floats, got {options['target']!r}")
+            self._target = t
+        else:
+            self._target = _Task.sample_target(self.np_random)
+        return self._obs(), {"time_s": self._walker.time_s}
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        yaw = float(self._walker.roll_pitch_yaw_rad[2])
+        cmd = self._task.body_command(action, yaw)
+        for _ in range(self._task.ticks_per_step):
+            self._walker.tick(cmd)
+        obs = self._obs()
+        fallen = bool(self._walker.fallen)
+        reward = _Task.reward(obs, self._target, fallen)
+        return obs, reward, fallen, False, {"time_s": self._walker.time_s}
+
+    @property
+    def walker(self) -> Walker:
+        """The underlying simulation."""
+        return self._walker
+
+    def close(self) -> None:
+        self._walker.close()
+
+
+class HexapodWalkVecEnv(gym.vector.VectorEnv):
+    """``num_envs`` HexapodWalkEnv stepped together in Rust threads.
+
+    Finished sub-environments are reset in the same step (the final observation
+    is in ``info["final_obs"]``, with ``info["_final_obs"]`` as its mask).
+    """
+
+    metadata = {"render_modes": [], "autoreset_mode": getattr(gym.vector, "AutoresetMode", None) and gym.vector.AutoresetMode.SAME_STEP}
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        command: str = "velocity",
+        gait: str = "tripod",
+        ticks_per_step: int = 4,
+        max_episode_steps: int = 500,
+    ) -> None:
+        self._task = _Task(command, ticks_per_step)
+        self.num_envs = num_envs
+        self.single_action_space = self._task.action_space
+        self.single_observation_space = _observation_space()
+        self.action_space = gym.vector.utils.batch_space(self.single_action_space, num_envs)
+        self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, num_envs)
+        self.max_episode_steps = max_episode_steps
+        self._walkers = VecWalker(num_envs, gait)
+        self._targets = np.zeros((num_envs, 3))
+        self._steps = np.zeros(num_envs, dtype=np.int64)
+        self._rng = np.random.default_rng()
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        if seed is not None:
+            self._rng = np.random.default_rng(seed)
+        self._walkers.reset()
+        self._targets = np.stack([_Task.sample_target(self._rng) for _ in range(self.num_envs)])
+        self._steps[:] = 0
+        return np.concatenate([self._walkers.observations(), self._targets], axis=1), {}
+
+    def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        a = np.asarray(actions, dtype=np.float64)
+        expected = (self.num_envs, *self.single_action_space.shape)
+        if a.shape != expected:
+            raise ValueError(f"actions must have shape {expected}, got {a.shape}")
+        obs = self._walkers.observations()
+        cmds = np.stack([self._task.body_command(a[i], float(obs[i, 5])) for i in range(self.num_envs)])
+        fallen = np.zeros(self.num_envs, dtype=bool)
+        for _ in range(self._task.ticks_per_step):
+            obs, f = self._walkers.step(cmds)
+            fallen |= f
+        full = np.concatenate([obs, self._targets], axis=1)
+        rewards = np.array([_Task.reward(full[i], self._targets[i], bool(fallen[i])) for i in range(self.num_envs)])
+        self._steps += 1
+        truncated = (self._steps >= self.max_episode_steps) & ~fallen
+        done = fallen | truncated
+        info: dict[str, Any] = {}
+        if done.any():
+            info["final_obs"] = np.where(done[:, None], full, np.nan)
+            info["_final_obs"] = done.copy()
+            self._walkers.reset(done)
+            for i in np.flatnonzero(done):
+                self._targets[i] = _Task.sample_target(self._rng)
+            self._steps[done] = 0
+            full = np.concatenate([self._walkers.observations(), self._targets], axis=1)
+        return full, rewards, fallen, truncated, info
+
+
+class HexapodMazeEnv(gym.Env):
+    """The paper's maze as a Gymnasium env: ``Discrete(4)`` moves, the cell index as observation.
+
+    ``rewards="reference"`` (Sichkar's code: +1 goal, -1 obstacle, episode ends on
+    both) or ``"paper"`` (the paper's text: +1 closer, -1 obstacle, 0 idle).
+    Pass ``maze=`` a :class:`pyhexapod.Maze` or maze text for another maze.
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, maze: Maze | str | None = None, rewards: str = "reference") -> None:
+        if maze is None:
+            self.maze = Maze.paper()
+        elif isinstance(maze, str):
+            self.maze = Maze(maze)
+        else:
+            self.maze = maze
+        if rewards not in ("reference", "paper"):
+            raise ValueError(f'rewards must be "reference" or "paper", got {rewards!r}')
+        self.rewards = rewards
+        self.action_space = spaces.Discrete(4)
+        self.observation_space = spaces.Discrete(self.maze.width * self.maze.height)
+        self._cell = self.maze.start
+
+    def _obs(self) -> int:
+        return self.maze.index(*self._cell)
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[int, dict[str, Any]]:
+        super().reset(seed=seed)
+        self._cell = self.maze.start
+        return self._obs(), {"cell": self._cell}
+
+    def step(self, action: Any) -> tuple[int, float, bool, bool, dict[str, Any]]:
+        if not self.action_space.contains(action):
+            raise ValueError(f"action must be 0 up, 1 down, 2 right or 3 left, got {action!r}")
+        col, row, reward, ends, outcome = self.maze.transition(*self._cell, int(action), self.rewards)
+        self._cell = (col, row)
+        return self._obs(), reward, ends, False, {"cell": self._cell, "outcome": outcome}
+
+
+def register() -> None:
+    """Registers the environments with Gymnasium (done on ``import pyhexapod``)."""
+    if "pyhexapod/HexapodWalk-v0" not in gym.registry:
+        gym.register(
+            id="pyhexapod/HexapodWalk-v0",
+            entry_point="pyhexapod.envs:HexapodWalkEnv",
+            vector_entry_point="pyhexapod.envs:HexapodWalkVecEnv",
+            max_episode_steps=500,
+        )
+    if "pyhexapod/HexapodMaze-v0" not in gym.registry:
+        gym.register(id="pyhexapod/HexapodMaze-v0", entry_point="pyhexapod.envs:HexapodMazeEnv", max_episode_steps=200)

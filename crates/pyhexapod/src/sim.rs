@@ -1,0 +1,509 @@
+//! sim-rapier: the hexapod in physics under closed-loop gait control, MCAP logs,
+//! and a vector of simulations stepped in parallel.
+
+use std::path::PathBuf;
+
+use gait_core::{BodyCommand, GaitMode, LimbState};
+use numpy::PyArrayDyn;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyDictMethods, PyList, PyListMethods};
+use rayon::prelude::*;
+use sim_rapier::{JointMapping, RobotDescription, Walker, WalkerConfig, WallBox};
+
+use crate::arrays::{self, F64Arg, flat3, out, out_f32};
+use crate::errors::{self, detached};
+use crate::gait::PyGait;
+
+/// Length of [`observation`]: see `Walker.observation` for the layout.
+pub const OBS_LEN: usize = 3 + 3 + 3 + 3 + 18 + 6 + 12;
+
+fn state_number(s: LimbState) -> u8 {
+    match s {
+        LimbState::S1 => 1,
+        LimbState::S2 => 2,
+        LimbState::S3 => 3,
+        _ => 4,
+    }
+}
+
+/// The observation vector of a walker (float32 values widened to f64).
+pub fn observation(w: &Walker) -> [f64; OBS_LEN] {
+    let mut o = [0.0; OBS_LEN];
+    let b = w.sim().body_state();
+    let mut k = 0;
+    let mut put = |v: f64| {
+        o[k] = v;
+        k += 1;
+    };
+    for v in b.position_m {
+        put(f64::from(v));
+    }
+    for v in b.roll_pitch_yaw_rad {
+        put(f64::from(v));
+    }
+    for v in b.linear_velocity_m_s {
+        put(f64::from(v));
+    }
+    for v in b.angular_velocity_rad_s {
+        put(f64::from(v));
+    }
+    for v in flat3(&w.sim().joint_angles_rad()) {
+        put(f64::from(v));
+    }
+    for c in w.sim().foot_contacts() {
+        put(if c.in_contact { 1.0 } else { 0.0 });
+    }
+    // Phase as (cos, sin) so that the wrap at 1 is continuous.
+    for p in w.last_tick().phase {
+        let a = std::f64::consts::TAU * f64::from(p);
+        put(a.cos());
+        put(a.sin());
+    }
+    o
+}
+
+/// Everything needed to rebuild a walker from scratch (reset).
+#[derive(Clone)]
+struct Recipe {
+    desc: RobotDescription,
+    config: WalkerConfig,
+}
+
+impl Recipe {
+    fn build(&self) -> Result<Walker, sim_rapier::SimError> {
+        Walker::new(self.desc.clone(), self.config)
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn recipe(
+    gait: Option<&Bound<'_, PyAny>>,
+    urdf: Option<&str>,
+    urdf_path: Option<PathBuf>,
+    dt_s: f64,
+    physics_steps_per_control: u32,
+    solver_iterations: usize,
+    contact_feedback: bool,
+) -> PyResult<Recipe> {
+    let desc = match (urdf, urdf_path) {
+        (Some(_), Some(_)) => {
+            return Err(pyo3::exceptions::PyValueError::new_err(
+                "give urdf (text) or urdf_path, not both",
+            ));
+        }
+        (Some(text), None) => RobotDescription::from_urdf_str(text, JointMapping::default()),
+        (None, Some(p)) => RobotDescription::from_urdf_file(&p, JointMapping::default()),
+        (None, None) => RobotDescription::hexapod(),
+    }
+    .map_err(errors::sim)?;
+    let mut config = WalkerConfig::default();
+    config.sim.dt_s = arrays::finite("dt_s", dt_s)? as f32;
+    config.sim.solver_iterations = solver_iterations;
+    config.physics_steps_per_control = physics_steps_per_control;
+    config.contact_feedback = contact_feedback;
+    if let Some(g) = gait {
+        config.engine.mode = if let Ok(g) = g.extract::<PyGait>() {
+            GaitMode::Fixed(g.inner)
+        } else {
+            let name: String = g.extract()?;
+            if name == "speed" {
+                GaitMode::SpeedDriven
+            } else {
+                GaitMode::Fixed(PyGait::from_name_str(&name)?.inner)
+            }
+        };
+    }
+    Ok(Recipe { desc, config })
+}
+
+fn command(a: &F64Arg<'_>) -> PyResult<BodyCommand> {
+    let c = arrays::fixed::<3>(a, "command")?;
+    Ok(BodyCommand {
+        vx_m_s: c[0] as f32,
+        vy_m_s: c[1] as f32,
+        yaw_rate_rad_s: c[2] as f32,
+    })
+}
+
+/// Converts JSON (from a serde-serialisable summary) into Python objects.
+fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    use serde_json::Value as V;
+    Ok(match v {
+        V::Null => py.None().into_bound(py),
+        V::Bool(b) => b.into_pyobject(py)?.to_owned().into_any(),
+        V::Number(n) => match n.as_i64() {
+            Some(i) => i.into_pyobject(py)?.into_any(),
+            None => n.as_f64().unwrap_or(f64::NAN).into_pyobject(py)?.into_any(),
+        },
+        V::String(s) => s.into_pyobject(py)?.into_any(),
+        V::Array(a) => {
+            let l = PyList::empty(py);
+            for x in a {
+                l.append(json_to_py(py, x)?)?;
+            }
+            l.into_any()
+        }
+        V::Object(m) => {
+            let d = PyDict::new(py);
+            for (k, x) in m {
+                d.set_item(k, json_to_py(py, x)?)?;
+            }
+            d.into_any()
+        }
+    })
+}
+
+/// The hexapod in rapier3d physics, walking under gait-core with contact feedback.
+#[pyclass(name = "Walker", module = "pyhexapod._pyhexapod")]
+pub struct PyWalker {
+    inner: Walker,
+    recipe: Recipe,
+}
+
+#[pymethods]
+impl PyWalker {
+    /// Loads the robot (the project's URDF, or `urdf` text, or `urdf_path`) standing on flat ground.
+    /// gait: a Gait, a name, or "speed". Physics dt_s, control every `physics_steps_per_control` steps.
+    #[new]
+    #[pyo3(signature = (gait = None, *, urdf = None, urdf_path = None, dt_s = 1.0 / 240.0,
+        physics_steps_per_control = 2, solver_iterations = 2, contact_feedback = true))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        gait: Option<&Bound<'_, PyAny>>,
+        urdf: Option<&str>,
+        urdf_path: Option<PathBuf>,
+        dt_s: f64,
+        physics_steps_per_control: u32,
+        solver_iterations: usize,
+        contact_feedback: bool,
+    ) -> PyResult<Self> {
+        let recipe = recipe(
+            gait,
+            urdf,
+            urdf_path,
+            dt_s,
+            physics_steps_per_control,
+            solver_iterations,
+            contact_feedback,
+        )?;
+        let inner = detached(py, || recipe.build().map_err(errors::sim))?;
+        Ok(Self { inner, recipe })
+    }
+    /// Rebuilds the simulation in its initial standing state (walls and logs are dropped).
+    fn reset(&mut self, py: Python<'_>) -> PyResult<()> {
+        let r = &self.recipe;
+        self.inner = detached(py, || r.build().map_err(errors::sim))?;
+        Ok(())
+    }
+    /// One control tick with command (vx m/s, vy m/s, yaw rate rad/s) in the body frame.
+    fn tick(&mut self, command: F64Arg<'_>) -> PyResult<()> {
+        let c = self::command(&command)?;
+        self.inner.tick(c).map_err(errors::sim)?;
+        Ok(())
+    }
+    /// Ticks with commands (N, 3), GIL released; returns a dict of arrays: time_s (N,),
+    /// position_m (N, 3), roll_pitch_yaw_rad (N, 3), joint_angles_rad (N, 6, 3),
+    /// contacts (N, 6), phase (N, 6), stance (N, 6), limb_state (N, 6).
+    fn run<'py>(&mut self, py: Python<'py>, commands: F64Arg<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let (c, shape) = arrays::floats(&commands, "commands", &[None, Some(3)])?;
+        let n = shape[0];
+        let w = &mut self.inner;
+        let rec = detached(py, move || {
+            let mut t = Vec::with_capacity(n);
+            let mut pos = Vec::with_capacity(3 * n);
+            let mut rpy = Vec::with_capacity(3 * n);
+            let mut q = Vec::with_capacity(18 * n);
+            let mut contacts = Vec::with_capacity(6 * n);
+            let mut phase = Vec::with_capacity(6 * n);
+            let mut stance = Vec::with_capacity(6 * n);
+            let mut limb = Vec::with_capacity(6 * n);
+            for r in c.chunks_exact(3) {
+                let cmd = BodyCommand {
+                    vx_m_s: r[0] as f32,
+                    vy_m_s: r[1] as f32,
+                    yaw_rate_rad_s: r[2] as f32,
+                };
+                let info = *w.tick(cmd).map_err(errors::sim)?;
+                let b = w.sim().body_state();
+                t.push(w.sim().time_s());
+                pos.extend(b.position_m);
+                rpy.extend(b.roll_pitch_yaw_rad);
+                q.extend(flat3(&w.sim().joint_angles_rad()));
+                contacts.extend(w.sim().foot_contacts().map(|c| c.in_contact));
+                phase.extend(info.phase);
+                stance.extend(info.stance);
+                limb.extend(info.limb_state.map(state_number));
+            }
+            Ok((t, pos, rpy, q, contacts, phase, stance, limb))
+        })?;
+        let (t, pos, rpy, q, contacts, phase, stance, limb) = rec;
+        let d = PyDict::new(py);
+        d.set_item("time_s", out(py, &[n], t))?;
+        d.set_item("position_m", out_f32(py, &[n, 3], pos))?;
+        d.set_item("roll_pitch_yaw_rad", out_f32(py, &[n, 3], rpy))?;
+        d.set_item("joint_angles_rad", out_f32(py, &[n, 6, 3], q))?;
+        d.set_item("contacts", out(py, &[n, 6], contacts))?;
+        d.set_item("phase", out_f32(py, &[n, 6], phase))?;
+        d.set_item("stance", out(py, &[n, 6], stance))?;
+        d.set_item("limb_state", out(py, &[n, 6], limb))?;
+        Ok(d)
+    }
+    /// Switches gait while walking (a Gait or a name).
+    fn set_gait(&mut self, gait: &Bound<'_, PyAny>) -> PyResult<()> {
+        let g = match gait.extract::<PyGait>() {
+            Ok(g) => g.inner,
+            Err(_) => PyGait::from_name_str(&gait.extract::<String>()?)?.inner,
+        };
+        self.inner.set_gait(g);
+        Ok(())
+    }
+    /// Adds a fixed box: centre (3,) and half extents (3,) in the world frame, metres.
+    fn add_wall(&mut self, center_m: F64Arg<'_>, half_extents_m: F64Arg<'_>) -> PyResult<()> {
+        let c = arrays::fixed::<3>(&center_m, "center_m")?;
+        let h = arrays::fixed::<3>(&half_extents_m, "half_extents_m")?;
+        self.inner
+            .sim_mut()
+            .add_wall(WallBox {
+                center_m: c.map(|x| x as f32),
+                half_extents_m: h.map(|x| x as f32),
+            })
+            .map_err(errors::sim)
+    }
+    /// Finishes any log (none in this build).
+    fn close(&mut self) -> PyResult<()> {
+        Ok(())
+    }
+    /// Simulated time (s).
+    #[getter]
+    fn time_s(&self) -> f64 {
+        self.inner.sim().time_s()
+    }
+    /// Control period (s).
+    #[getter]
+    fn control_dt_s(&self) -> f64 {
+        f64::from(self.inner.control_dt_s())
+    }
+    /// Total robot mass (kg).
+    #[getter]
+    fn total_mass_kg(&self) -> f64 {
+        f64::from(self.inner.sim().total_mass_kg())
+    }
+    /// Body position (m) in the world frame, shape (3,).
+    #[getter]
+    fn position_m<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        out_f32(py, &[3], self.inner.sim().body_state().position_m)
+    }
+    /// Body orientation quaternion (x, y, z, w), shape (4,).
+    #[getter]
+    fn orientation_xyzw<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        out_f32(py, &[4], self.inner.sim().body_state().orientation_xyzw)
+    }
+    /// Roll, pitch, yaw (rad), shape (3,).
+    #[getter]
+    fn roll_pitch_yaw_rad<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        out_f32(py, &[3], self.inner.sim().body_state().roll_pitch_yaw_rad)
+    }
+    /// Body linear velocity (m/s) in the world frame, shape (3,).
+    #[getter]
+    fn linear_velocity_m_s<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        out_f32(py, &[3], self.inner.sim().body_state().linear_velocity_m_s)
+    }
+    /// Body angular velocity (rad/s) in the world frame, shape (3,).
+    #[getter]
+    fn angular_velocity_rad_s<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        out_f32(
+            py,
+            &[3],
+            self.inner.sim().body_state().angular_velocity_rad_s,
+        )
+    }
+    /// Measured joint angles (rad), shape (6, 3).
+    #[getter]
+    fn joint_angles_rad<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        out_f32(py, &[6, 3], flat3(&self.inner.sim().joint_angles_rad()))
+    }
+    /// Servo setpoints (rad), shape (6, 3).
+    #[getter]
+    fn joint_targets_rad<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        out_f32(py, &[6, 3], flat3(&self.inner.sim().setpoints_rad()))
+    }
+    /// Foot positions (m) in the world frame, shape (6, 3).
+    #[getter]
+    fn foot_positions_m<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        out_f32(py, &[6, 3], flat3(&self.inner.sim().foot_positions_m()))
+    }
+    /// Measured foot contacts, shape (6,).
+    #[getter]
+    fn contacts<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<bool>> {
+        out(
+            py,
+            &[6],
+            self.inner
+                .sim()
+                .foot_contacts()
+                .map(|c| c.in_contact)
+                .to_vec(),
+        )
+    }
+    /// Foot normal forces (N), shape (6,).
+    #[getter]
+    fn contact_forces_n<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        out_f32(
+            py,
+            &[6],
+            self.inner.sim().foot_contacts().map(|c| c.normal_force_n),
+        )
+    }
+    /// Gait phase per leg (cycles, 0 = lift-off), shape (6,).
+    #[getter]
+    fn phase<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        out_f32(py, &[6], self.inner.last_tick().phase)
+    }
+    /// Commanded stance per leg, shape (6,).
+    #[getter]
+    fn stance<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<bool>> {
+        out(py, &[6], self.inner.last_tick().stance.to_vec())
+    }
+    /// True when the body is fallen (low, or rolled / pitched beyond 0.7 rad).
+    #[getter]
+    fn fallen(&self) -> bool {
+        let r = self.inner.recorder();
+        r.is_fallen(&self.inner.sim().body_state())
+    }
+    /// The observation vector (float64, length 48): position (3), roll/pitch/yaw (3),
+    /// linear velocity (3), angular velocity (3), joint angles (18), contacts (6), phase cos/sin (12).
+    fn observation<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        out(py, &[OBS_LEN], observation(&self.inner).to_vec())
+    }
+    /// Metrics of the run so far (distance, speeds, heights, falls, duty factors...), as a dict.
+    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let v = serde_json::to_value(self.inner.summary())
+            .map_err(|e| errors::SimError::new_err(e.to_string()))?;
+        json_to_py(py, &v)
+    }
+}
+
+/// Many walkers stepped in parallel in Rust threads (rayon), GIL released.
+#[pyclass(name = "VecWalker", module = "pyhexapod._pyhexapod")]
+pub struct PyVecWalker {
+    walkers: Vec<Walker>,
+    recipe: Recipe,
+}
+
+#[pymethods]
+impl PyVecWalker {
+    /// `num_envs` identical walkers (arguments as for Walker).
+    #[new]
+    #[pyo3(signature = (num_envs, gait = None, *, urdf = None, urdf_path = None, dt_s = 1.0 / 240.0,
+        physics_steps_per_control = 2, solver_iterations = 2, contact_feedback = true))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        num_envs: usize,
+        gait: Option<&Bound<'_, PyAny>>,
+        urdf: Option<&str>,
+        urdf_path: Option<PathBuf>,
+        dt_s: f64,
+        physics_steps_per_control: u32,
+        solver_iterations: usize,
+        contact_feedback: bool,
+    ) -> PyResult<Self> {
+        if num_envs == 0 || num_envs > 4096 {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "num_envs must be in 1..=4096, got {num_envs}"
+            )));
+        }
+        let recipe = recipe(
+            gait,
+            urdf,
+            urdf_path,
+            dt_s,
+            physics_steps_per_control,
+            solver_iterations,
+            contact_feedback,
+        )?;
+        let r = &recipe;
+        let walkers = detached(py, || {
+            (0..num_envs)
+                .into_par_iter()
+                .map(|_| r.build().map_err(errors::sim))
+                .collect::<PyResult<Vec<_>>>()
+        })?;
+        Ok(Self { walkers, recipe })
+    }
+    /// Number of walkers.
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.walkers.len()
+    }
+    /// Resets the walkers whose `mask` (num_envs,) is True (all when None).
+    #[pyo3(signature = (mask = None))]
+    fn reset(&mut self, py: Python<'_>, mask: Option<arrays::BoolArg<'_>>) -> PyResult<()> {
+        let n = self.walkers.len();
+        let mask: Vec<bool> = match mask {
+            None => vec![true; n],
+            Some(m) => {
+                let v = m.as_array();
+                if v.shape() != [n] {
+                    return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                        "mask must have shape ({n},), got {:?}",
+                        v.shape()
+                    )));
+                }
+                v.iter().copied().collect()
+            }
+        };
+        let r = &self.recipe;
+        let walkers = &mut self.walkers;
+        detached(py, move || {
+            walkers
+                .par_iter_mut()
+                .zip(mask.par_iter())
+                .try_for_each(|(w, m)| {
+                    if *m {
+                        *w = r.build().map_err(errors::sim)?;
+                    }
+                    Ok(())
+                })
+        })
+    }
+    /// One control tick of every walker with commands (num_envs, 3); returns
+    /// (observations (num_envs, 48), fallen (num_envs,)).
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        commands: F64Arg<'py>,
+    ) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<bool>>)> {
+        let n = self.walkers.len();
+        let (c, _) = arrays::floats(&commands, "commands", &[Some(n), Some(3)])?;
+        let walkers = &mut self.walkers;
+        let results = detached(py, move || {
+            walkers
+                .par_iter_mut()
+                .zip(c.par_chunks_exact(3))
+                .map(|(w, r)| {
+                    let cmd = BodyCommand {
+                        vx_m_s: r[0] as f32,
+                        vy_m_s: r[1] as f32,
+                        yaw_rate_rad_s: r[2] as f32,
+                    };
+                    w.tick(cmd).map_err(errors::sim)?;
+                    let fallen = w.recorder().is_fallen(&w.sim().body_state());
+                    Ok((observation(w), fallen))
+                })
+                .collect::<PyResult<Vec<_>>>()
+        })?;
+        let obs = results
+            .iter()
+            .flat_map(|(o, _)| o.iter().copied())
+            .collect();
+        let fallen = results.iter().map(|(_, f)| *f).collect();
+        Ok((out(py, &[n, OBS_LEN], obs), out(py, &[n], fallen)))
+    }
+    /// Observations of every walker, shape (num_envs, 48).
+    fn observations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        let obs = self.walkers.iter().flat_map(observation).collect();
+        out(py, &[self.walkers.len(), OBS_LEN], obs)
+    }
+}
