@@ -23,7 +23,7 @@ doc:
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --workspace --no-deps
 
 ## Benchmarks side by side with their peers (each target installs its peer).
-bench: bench-gait bench-py
+bench: bench-gait bench-qmaze bench-sim bench-py
 
 ## The main job: both experiments end to end.
 paper:
@@ -83,3 +83,37 @@ bench-gait:
 	$(BENCH_GAIT_VENV)/bin/pip install -q flygym-gymnasium==1.3.2 networkx tqdm
 	$(CARGO) bench -p gait-core --bench gait
 	$(BENCH_GAIT_VENV)/bin/python benches/peers/flygym_cpg.py --criterion $(abspath $(or $(CARGO_TARGET_DIR),target))/criterion
+
+## Q-learning maze: the reference algorithm in Python with a pandas table (as
+## the reference code), the same with numpy, and qmaze, on the same maze and
+## episode count in one run; prints steps/s and the ratios.
+.PHONY: bench-qmaze
+bench-qmaze:
+	test -x .venv-bench-qmaze/bin/python || python3 -m venv .venv-bench-qmaze
+	.venv-bench-qmaze/bin/python -m pip install -q pandas numpy
+	$(CARGO) build --release --example qmaze
+	.venv-bench-qmaze/bin/python benches/peers/qmaze_peer.py --ours "$(CARGO) run --quiet --release --example qmaze --"
+
+## sim-rapier: the MCAP reader test on its own (make py-test also runs it), the
+## MuJoCo peer benchmark and the 10-minute soak walk.
+.PHONY: py-mcap-test bench-sim soak
+PYTHON ?= python3
+.venv-mcap-test/.installed:
+	$(PYTHON) -m venv .venv-mcap-test
+	.venv-mcap-test/bin/python -m pip install -q pytest==9.2.0 mcap==1.6.0
+	touch $@
+
+py-mcap-test: .venv-mcap-test/.installed
+	.venv-mcap-test/bin/python -m pytest tests/python/test_mcap.py -q -p no:cacheprovider
+
+.venv-bench-sim/.installed:
+	$(PYTHON) -m venv .venv-bench-sim
+	.venv-bench-sim/bin/python -m pip install -q mujoco numpy
+	touch $@
+
+bench-sim: .venv-bench-sim/.installed
+	$(CARGO) build --release --example walk
+	.venv-bench-sim/bin/python benches/peers/mujoco_sim.py --walk-bin $${CARGO_TARGET_DIR:-target}/release/examples/walk
+
+soak:
+	$(CARGO) run --release --example soak -- --minutes 10
