@@ -57,14 +57,23 @@ def load_targets(path):
 def build_model(joint_names, dt):
     spec = mujoco.MjSpec.from_file(str(URDF))
     spec.option.timestep = dt
+    # Stiff, non-slipping contacts like rapier's (MuJoCo's defaults are soft: the
+    # body sinks about 8 mm and the feet slide): elliptic cones, high impratio,
+    # the stiffest reference time MuJoCo allows at this dt.
+    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    spec.option.impratio = 10.0
+    solref = [max(0.004, 2.0 * dt), 1.0]
+    solimp = [0.95, 0.99, 0.001, 0.5, 2.0]
     base = spec.body("base_link")
     base.add_freejoint()
     for body in spec.bodies:
         for g in body.geoms:
             # Robot geoms touch the floor only (rapier disables self-contacts too).
             g.contype, g.conaffinity, g.friction = 2, 1, [1.0, 0.005, 0.0001]
+            g.solref, g.solimp = solref, solimp
     spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[20, 20, 0.1],
-                            contype=1, conaffinity=2, friction=[1.0, 0.005, 0.0001])
+                            contype=1, conaffinity=2, friction=[1.0, 0.005, 0.0001],
+                            solref=solref, solimp=solimp)
     for name in joint_names:
         act = spec.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
         act.set_to_position(kp=KP, kv=KV)
@@ -92,8 +101,11 @@ def mujoco_walk(joint_names, t, targets, dt, height_m):
         i = min(int(k * dt * CONTROL_HZ), len(targets) - 1)
         data.ctrl[:] = targets[i]
         mujoco.mj_step(model, data)
+        if data.qpos[2] < 0.05:
+            fell = True
     wall = time.perf_counter() - t0
-    if not np.all(np.isfinite(data.qpos)) or data.qpos[2] < 0.05:
+    # MuJoCo resets a diverged simulation and only warns: count that as a failure.
+    if not np.all(np.isfinite(data.qpos)) or data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
         fell = True
     dist = float(np.linalg.norm(data.qpos[:2] - start_xy))
     return {"dt": dt, "speed_m_s": dist / SECONDS, "fell": fell,
