@@ -63,6 +63,11 @@ struct Args {
     /// the total steps and time as JSON.
     #[arg(long)]
     repeat: Option<usize>,
+    /// Train with this many seeds (seed, seed+1, ...) and print as JSON how
+    /// often the shortest route seen in training is a shortest route of the
+    /// maze and how often the greedy route reaches the goal.
+    #[arg(long)]
+    survey: Option<u64>,
 }
 
 fn main() -> ExitCode {
@@ -97,6 +102,9 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
 
     if let Some(runs) = args.repeat {
         return bench(&maze, &config, &args.rewards, runs);
+    }
+    if let Some(seeds) = args.survey {
+        return survey(&maze, &config, &args.rewards, seeds);
     }
 
     let t0 = Instant::now();
@@ -137,6 +145,39 @@ fn bench(
             "steps": steps,
             "seconds": seconds,
             "steps_per_second": steps as f64 / seconds,
+        })
+    );
+    Ok(())
+}
+
+fn survey(
+    maze: &Maze,
+    config: &Config,
+    rewards: &Rewards,
+    seeds: u64,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let shortest = qmaze::bfs::shortest_moves(maze);
+    let (mut best_shortest, mut greedy_goal) = (0u64, 0u64);
+    for i in 0..seeds {
+        let cfg = Config {
+            seed: config.seed.wrapping_add(i),
+            ..*config
+        };
+        let t = train(maze, &cfg, rewards)?;
+        if t.best_route.as_ref().is_some_and(|r| r.moves() == shortest) {
+            best_shortest += 1;
+        }
+        if t.greedy_route(maze).is_ok() {
+            greedy_goal += 1;
+        }
+    }
+    println!(
+        "{}",
+        json!({
+            "seeds": seeds,
+            "shortest_moves": shortest,
+            "best_route_is_shortest": best_shortest,
+            "greedy_route_reaches_goal": greedy_goal,
         })
     );
     Ok(())
