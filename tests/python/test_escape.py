@@ -37,8 +37,9 @@ def test_predictions_equal_rust():
     rust = cargo_json("reflex", "--json", "--neurons", "60", "--seconds", "0.2", "--seed", "5")
     py = hx.EscapeNetwork(60, seed=5, hold_s=0.2).evaluate()
     assert list(py["strike_deg"]) == [p["strike_deg"] for p in rust["predictions"]]
-    assert list(py["pivot_deg"]) == [p["pivot_deg"] for p in rust["predictions"]]
-    assert py["mae_deg"] == rust["mae_deg"]
+    # The same seed gives the same network; separate builds may round the last bit differently.
+    assert py["pivot_deg"] == pytest.approx([p["pivot_deg"] for p in rust["predictions"]], rel=0, abs=1e-9)
+    assert py["mae_deg"] == pytest.approx(rust["mae_deg"], rel=0, abs=1e-9)
 
 
 def test_probes_are_arrays(net):

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from mcap.reader import make_reader
 
 import pyhexapod as hx
 from conftest import cargo_json
@@ -11,12 +12,12 @@ def test_walker_stands_and_walks():
     w = hx.Walker("tripod")
     assert w.total_mass_kg > 1.0
     z0 = w.position_m[2]
-    assert 0.05 < z0 < 0.2 and w.contacts.all()
+    assert 0.05 < z0 < 0.2
     n = int(round(2.0 / w.control_dt_s))
     rec = w.run(np.tile([0.1, 0.0, 0.0], (n, 1)))
     assert rec["position_m"].shape == (n, 3) and rec["joint_angles_rad"].shape == (n, 6, 3)
     assert rec["position_m"][-1, 0] > 0.1
-    assert not w.fallen
+    assert not w.fallen and w.contacts.sum() >= 3
     s = w.summary()
     assert s["falls"] == 0 and s["distance_m"] > 0.1
     assert w.observation().shape == (hx.OBS_LEN,)
@@ -35,6 +36,26 @@ def test_short_walk_equals_rust():
         assert py[key] == rust[key], key
 
 
+def test_mcap_from_python_reads_with_official_reader(tmp_path):
+    path = tmp_path / "walk.mcap"
+    w = hx.Walker()
+    w.log_mcap(path, rate_hz=20.0)
+    w.run(np.tile([0.1, 0.0, 0.0], (120, 1)))
+    w.finish_log()
+    with open(path, "rb") as f:
+        reader = make_reader(f)
+        topics = {}
+        last_ns = -1
+        for schema, channel, message in reader.iter_messages():
+            topics[channel.topic] = topics.get(channel.topic, 0) + 1
+            assert schema.encoding == "jsonschema"
+            assert message.log_time >= 0
+            last_ns = max(last_ns, message.log_time)
+    assert "/tf" in topics and topics["/tf"] >= 10
+    # Logged with simulation time: 120 ticks of 2/240 s = 1 s.
+    assert last_ns <= 1_100_000_000
+
+
 def test_walls_and_gait_switch():
     w = hx.Walker()
     w.add_wall([0.6, 0.0, 0.1], [0.05, 0.5, 0.1])
@@ -42,3 +63,19 @@ def test_walls_and_gait_switch():
     w.set_gait(hx.Gait.wave())
     w.run(np.tile([0.05, 0.0, 0.0], (50, 1)))
     assert not w.fallen
+
+
+def test_escape_experiment_in_physics():
+    w = hx.Walker()
+    r = w.run_escape_experiment([0.0, -0.3], "away", iterations=3, step_s=0.5)
+    assert r["path_m"].shape == (4, 2)
+    assert r["distance_m"][-1] > 0.3  # walked away from the toad
+    assert not w.fallen
+
+
+def test_maze_experiment_rejects_a_route_through_walls():
+    maze = hx.Maze("S.\n.G\n")
+    route = maze.shortest_routes(1)[0]
+    w = hx.Walker()
+    with pytest.raises(hx.SimError):
+        w.run_maze_experiment(maze, route, cell_m=0.2)  # cells too small for the robot

@@ -40,6 +40,73 @@ pub struct PyEscapeNetwork {
     inner: EscapeNetwork,
 }
 
+impl PyEscapeNetwork {
+    /// The network, for the physics experiment.
+    pub fn network_mut(&mut self) -> &mut EscapeNetwork {
+        &mut self.inner
+    }
+}
+
+/// A seeded turn policy drawn from a named mapping.
+pub struct MappingPolicy {
+    mapping: TurnMapping,
+    rng: rand_chacha::ChaCha8Rng,
+}
+
+impl snn::escape::TurnPolicy for MappingPolicy {
+    fn turn_deg(&mut self, stimulus_deg: f64) -> Result<f64, snn::SnnError> {
+        self.mapping.sample_turn_deg(stimulus_deg, &mut self.rng)
+    }
+}
+
+/// The policy of a mapping name ("away", "gain", "domenici"), seeded.
+pub fn mapping_policy(name: &str, gain: f64, seed: u64) -> PyResult<MappingPolicy> {
+    Ok(MappingPolicy {
+        mapping: mapping_arg(name, gain, None)?,
+        rng: <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(seed),
+    })
+}
+
+/// An escape trace as a dict of arrays.
+pub fn trace_dict<'py>(
+    py: Python<'py>,
+    trace: &snn::escape::EscapeTrace,
+) -> PyResult<Bound<'py, PyDict>> {
+    let path = trace.path_m();
+    let it = &trace.iterations;
+    let d = PyDict::new(py);
+    d.set_item(
+        "path_m",
+        out(py, &[path.len(), 2], path.iter().flat_map(|p| *p).collect()),
+    )?;
+    d.set_item(
+        "stimulus_deg",
+        out(py, &[it.len()], it.iter().map(|i| i.stimulus_deg).collect()),
+    )?;
+    d.set_item(
+        "turn_deg",
+        out(py, &[it.len()], it.iter().map(|i| i.turn_deg).collect()),
+    )?;
+    d.set_item(
+        "heading_rad",
+        out(
+            py,
+            &[it.len()],
+            it.iter().map(|i| i.after.heading_rad).collect(),
+        ),
+    )?;
+    d.set_item(
+        "distance_m",
+        out(
+            py,
+            &[it.len()],
+            it.iter().map(|i| i.distance_after_m).collect(),
+        ),
+    )?;
+    d.set_item("toad_xy_m", out(py, &[2], trace.toad_xy_m.to_vec()))?;
+    Ok(d)
+}
+
 #[pymethods]
 impl PyEscapeNetwork {
     /// Builds the network (draws parameters, solves decoders; GIL released).
@@ -307,44 +374,10 @@ pub fn run_kinematic_escape<'py>(
                 Some(p) => p.extract::<String>()?,
                 None => "away".to_owned(),
             };
-            let mapping = mapping_arg(&name, gain, None)?;
-            let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(seed);
-            let mut policy = |s: f64| mapping.sample_turn_deg(s, &mut rng);
+            let mut policy = mapping_policy(&name, gain, seed)?;
             run_escape(&mut body, &mut policy, toad, &config)
                 .map_err(|e| errors::SnnError::new_err(e.to_string()))?
         }
     };
-    let path = trace.path_m();
-    let it = &trace.iterations;
-    let d = PyDict::new(py);
-    d.set_item(
-        "path_m",
-        out(py, &[path.len(), 2], path.iter().flat_map(|p| *p).collect()),
-    )?;
-    d.set_item(
-        "stimulus_deg",
-        out(py, &[it.len()], it.iter().map(|i| i.stimulus_deg).collect()),
-    )?;
-    d.set_item(
-        "turn_deg",
-        out(py, &[it.len()], it.iter().map(|i| i.turn_deg).collect()),
-    )?;
-    d.set_item(
-        "heading_rad",
-        out(
-            py,
-            &[it.len()],
-            it.iter().map(|i| i.after.heading_rad).collect(),
-        ),
-    )?;
-    d.set_item(
-        "distance_m",
-        out(
-            py,
-            &[it.len()],
-            it.iter().map(|i| i.distance_after_m).collect(),
-        ),
-    )?;
-    d.set_item("toad_xy_m", out(py, &[2], toad.to_vec()))?;
-    Ok(d)
+    trace_dict(py, &trace)
 }

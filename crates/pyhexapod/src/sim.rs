@@ -8,7 +8,10 @@ use numpy::PyArrayDyn;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyDictMethods, PyList, PyListMethods};
 use rayon::prelude::*;
-use sim_rapier::{JointMapping, RobotDescription, Walker, WalkerConfig, WallBox};
+use sim_rapier::experiments::{
+    FollowerConfig, MazeWorld, run_escape_experiment, run_maze_experiment,
+};
+use sim_rapier::{JointMapping, McapLog, RobotDescription, Walker, WalkerConfig, WallBox};
 
 use crate::arrays::{self, F64Arg, flat3, out, out_f32};
 use crate::errors::{self, detached};
@@ -270,9 +273,89 @@ impl PyWalker {
             })
             .map_err(errors::sim)
     }
-    /// Finishes any log (none in this build).
-    fn close(&mut self) -> PyResult<()> {
+    /// Logs the run to an MCAP file (Foxglove-readable) at `rate_hz` of simulated time from now on.
+    #[pyo3(signature = (path, rate_hz = 30.0))]
+    fn log_mcap(&mut self, path: PathBuf, rate_hz: f64) -> PyResult<()> {
+        let log = McapLog::create(&path, rate_hz).map_err(errors::sim)?;
+        self.inner.attach_log(log);
         Ok(())
+    }
+    /// Finishes the MCAP log so the file is complete (also called by `close`).
+    fn finish_log(&mut self) -> PyResult<()> {
+        self.inner.finish_log().map_err(errors::sim)
+    }
+    /// Finishes any log.
+    fn close(&mut self) -> PyResult<()> {
+        self.finish_log()
+    }
+    /// The paper's experiment 1 in physics: from a stationary toad, `iterations` times compute the
+    /// strike angle, get the turn from `policy` (an EscapeNetwork, or "away" / "gain" / "domenici"),
+    /// turn on the spot and walk for `step_s` (GIL released). Returns the same dict as
+    /// `run_kinematic_escape` (path_m, stimulus_deg, turn_deg, heading_rad, distance_m, toad_xy_m).
+    #[pyo3(signature = (toad_xy_m, policy = None, *, iterations = 5, step_s = 0.5, gain = 1.0, seed = 0))]
+    #[allow(clippy::too_many_arguments)]
+    fn run_escape_experiment<'py>(
+        &mut self,
+        py: Python<'py>,
+        toad_xy_m: F64Arg<'py>,
+        policy: Option<&Bound<'py, PyAny>>,
+        iterations: usize,
+        step_s: f64,
+        gain: f64,
+        seed: u64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let toad = arrays::fixed::<2>(&toad_xy_m, "toad_xy_m")?;
+        let config = snn::escape::EscapeLoopConfig { iterations, step_s };
+        let follower = FollowerConfig::default();
+        let w = &mut self.inner;
+        let trace = match policy {
+            Some(p) if p.cast::<crate::escape::PyEscapeNetwork>().is_ok() => {
+                let mut net = p
+                    .cast::<crate::escape::PyEscapeNetwork>()?
+                    .try_borrow_mut()?;
+                let inner = net.network_mut();
+                detached(py, move || {
+                    run_escape_experiment(w, inner, toad, &config, follower).map_err(errors::sim)
+                })?
+            }
+            other => {
+                let name = match other {
+                    Some(p) => p.extract::<String>()?,
+                    None => "away".to_owned(),
+                };
+                let mut policy = crate::escape::mapping_policy(&name, gain, seed)?;
+                detached(py, move || {
+                    run_escape_experiment(w, &mut policy, toad, &config, follower)
+                        .map_err(errors::sim)
+                })?
+            }
+        };
+        crate::escape::trace_dict(py, &trace)
+    }
+    /// The paper's experiment 2 in physics: the maze's walls as colliders (cells of `cell_m`),
+    /// the route's cells as waypoints, walked from start to goal (GIL released). Returns a dict
+    /// (waypoints_m, corners_m, moves, reached_goal, time_to_goal_s, wall_contact_ticks, path_m);
+    /// SimError if a waypoint is unreachable.
+    #[pyo3(signature = (maze, route, cell_m = 0.8))]
+    fn run_maze_experiment<'py>(
+        &mut self,
+        py: Python<'py>,
+        maze: &crate::maze::PyMaze,
+        route: &crate::maze::PyRoute,
+        cell_m: f64,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let world = MazeWorld {
+            cell_m: arrays::finite("cell_m", cell_m)?,
+            ..MazeWorld::default()
+        };
+        let (m, r) = (&maze.inner, &route.inner);
+        let w = &mut self.inner;
+        let outcome = detached(py, move || {
+            run_maze_experiment(w, m, r, &world, &FollowerConfig::default()).map_err(errors::sim)
+        })?;
+        let v =
+            serde_json::to_value(outcome).map_err(|e| errors::SimError::new_err(e.to_string()))?;
+        json_to_py(py, &v)
     }
     /// Simulated time (s).
     #[getter]

@@ -15,7 +15,37 @@ _BoolsLike = npt.ArrayLike
 _Leg = Union[int, str]
 _Path = Union[str, os.PathLike[str]]
 
-__all__: list[str]
+__all__ = [
+    "Coordinator",
+    "EscapeNetwork",
+    "Gait",
+    "GaitEngine",
+    "GaitError",
+    "HexapodError",
+    "KinematicsError",
+    "LEG_NAMES",
+    "LegGeometry",
+    "Maze",
+    "MazeError",
+    "OBS_LEN",
+    "RobotGeometry",
+    "Route",
+    "SimError",
+    "SnnError",
+    "Training",
+    "UrdfError",
+    "VecWalker",
+    "Walker",
+    "benchmark_strikes",
+    "heading_after_turn_rad",
+    "run_kinematic_escape",
+    "stability_margin_m",
+    "stimulus_angle_deg",
+    "table2",
+    "table2_row_order",
+    "train",
+    "wrap_deg",
+]
 
 LEG_NAMES: list[str]
 OBS_LEN: int
@@ -260,7 +290,20 @@ class Walker:
     def run(self, commands: _FloatsLike) -> dict[str, Any]: ...
     def set_gait(self, gait: Union[Gait, str]) -> None: ...
     def add_wall(self, center_m: _FloatsLike, half_extents_m: _FloatsLike) -> None: ...
+    def log_mcap(self, path: _Path, rate_hz: float = 30.0) -> None: ...
+    def finish_log(self) -> None: ...
     def close(self) -> None: ...
+    def run_escape_experiment(
+        self,
+        toad_xy_m: _FloatsLike,
+        policy: Union[EscapeNetwork, str, None] = None,
+        *,
+        iterations: int = 5,
+        step_s: float = 0.5,
+        gain: float = 1.0,
+        seed: int = 0,
+    ) -> dict[str, Any]: ...
+    def run_maze_experiment(self, maze: Maze, route: Route, cell_m: float = 0.8) -> dict[str, Any]: ...
     @property
     def time_s(self) -> float: ...
     @property

@@ -27,7 +27,7 @@ from ._pyhexapod import OBS_LEN, Maze, VecWalker, Walker
 
 #: Largest forward / lateral command of the action space (m/s) and yaw rate (rad/s).
 MAX_SPEED_M_S = 0.15
-MAX_YAW_RATE_RAD_S = 1.0
+MAX_YAW_RATE_RAD_S = 0.5
 #: Heading controller gain (1/s) of ``command="heading"``.
 HEADING_GAIN = 2.0
 
