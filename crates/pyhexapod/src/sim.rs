@@ -467,6 +467,9 @@ impl PyWalker {
     }
 }
 
+/// Observations and fall flags of one vector step.
+type StepResult<'py> = (Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<bool>>);
+
 /// Many walkers stepped in parallel in Rust threads (rayon), GIL released.
 #[pyclass(name = "VecWalker", module = "pyhexapod._pyhexapod")]
 pub struct PyVecWalker {
@@ -553,11 +556,7 @@ impl PyVecWalker {
     }
     /// One control tick of every walker with commands (num_envs, 3); returns
     /// (observations (num_envs, 48), fallen (num_envs,)).
-    fn step<'py>(
-        &mut self,
-        py: Python<'py>,
-        commands: F64Arg<'py>,
-    ) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<bool>>)> {
+    fn step<'py>(&mut self, py: Python<'py>, commands: F64Arg<'py>) -> PyResult<StepResult<'py>> {
         let n = self.walkers.len();
         let (c, _) = arrays::floats(&commands, "commands", &[Some(n), Some(3)])?;
         let walkers = &mut self.walkers;
