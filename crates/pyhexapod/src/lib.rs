@@ -2,7 +2,7 @@
 //! private module `pyhexapod._pyhexapod` behind the `pyhexapod` package.
 //!
 //! This is the only crate that knows pyo3. It converts types (numpy arrays
-//! in and out for bulk data) and errors ([`errors`]), and releases the GIL
+//! in and out for bulk data) and errors (all mapped in `errors.rs`), and releases the GIL
 //! for long runs; every algorithm lives in the crates it binds.
 
 mod arrays;
