@@ -1,1 +1,2 @@
 mod qmaze;
+mod sim;
