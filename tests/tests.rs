@@ -1,2 +1,3 @@
+mod gait;
 mod qmaze;
 mod sim;

@@ -1,0 +1,234 @@
+//! The paper's Table 2 and footfall diagrams of the gait engine.
+//!
+//! ```sh
+//! cargo run --release --example gait -- --gait tripod --iterations 4
+//! cargo run --release --example gait -- --gait wave --json
+//! cargo run --release --example gait -- --gait tetrapod --json --seconds 10 --dt 0.01
+//! cargo run --release --example gait -- --speed 0.1 --json --seconds 10 --dt 0.01
+//! ```
+//!
+//! The table: for the tripod it is the paper's discrete model (one
+//! coordinator iteration = one column, see `gait_core::coordinator`); for the
+//! other gaits one column per group of legs that swing together, read from
+//! the gait's pattern. The diagram: the continuous engine walking, `#` for
+//! stance and `-` for swing, after it has settled.
+
+use clap::Parser;
+use gait_core::{
+    BodyCommand, Coordinator, EngineConfig, GaitEngine, GaitKind, GaitMode, Inputs, LEG_COUNT, Leg,
+    Phase, TABLE_ROW_ORDER,
+};
+use serde::Serialize;
+
+/// Command-line arguments.
+#[derive(Debug, Parser)]
+#[command(about = "Print the paper's Table 2, footfall diagrams and gait timelines")]
+pub struct Args {
+    /// Gait: tripod, tetrapod (ripple) or wave.
+    #[arg(long, default_value = "tripod")]
+    pub gait: String,
+    /// Number of table columns (state-machine iterations).
+    #[arg(long, default_value_t = 4)]
+    pub iterations: u32,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// With --json: print a per-tick timeline of this many seconds.
+    #[arg(long)]
+    pub seconds: Option<f32>,
+    /// Time step of the timeline (s).
+    #[arg(long, default_value_t = 0.01)]
+    pub dt: f64,
+    /// Walk in the speed-driven mode at this forward speed (m/s); without it
+    /// the chosen gait walks at 0.06 m/s.
+    #[arg(long)]
+    pub speed: Option<f32>,
+}
+
+#[derive(Serialize)]
+struct TableJson {
+    legs: Vec<&'static str>,
+    phases: Vec<Vec<&'static str>>,
+}
+
+#[derive(Serialize)]
+struct Tick {
+    t: f64,
+    phase: [f32; LEG_COUNT],
+    stance: [bool; LEG_COUNT],
+}
+
+#[derive(Serialize)]
+struct TimelineJson {
+    legs: Vec<&'static str>,
+    gait: &'static str,
+    dt: f64,
+    ticks: Vec<Tick>,
+}
+
+const DEFAULT_SPEED_M_S: f32 = 0.06;
+
+/// The example's whole output for `args`, or a message naming the problem.
+pub fn run(args: &Args) -> Result<String, String> {
+    let kind = GaitKind::from_name(&args.gait)
+        .ok_or_else(|| format!("unknown gait {:?}: use tripod, tetrapod or wave", args.gait))?;
+    if args.iterations == 0 || args.iterations > 1000 {
+        return Err(format!(
+            "--iterations {} must be in 1..=1000",
+            args.iterations
+        ));
+    }
+    let columns = table(kind, args.iterations);
+    match (args.json, args.seconds) {
+        (true, Some(seconds)) => timeline(kind, args, seconds),
+        (true, None) => {
+            let t = TableJson {
+                legs: Leg::ALL.iter().map(|l| l.name()).collect(),
+                phases: Leg::ALL
+                    .iter()
+                    .map(|l| columns.iter().map(|c| c[l.index()].name()).collect())
+                    .collect(),
+            };
+            serde_json::to_string(&t).map_err(|e| e.to_string())
+        }
+        (false, _) => {
+            let mut s = format!("{} gait, {} iterations\n\n", kind.name(), args.iterations);
+            s.push_str("| limb |");
+            for c in 1..=columns.len() {
+                s.push_str(&format!(" {c} |"));
+            }
+            s.push('\n');
+            s.push_str("|---|");
+            s.push_str(&"---|".repeat(columns.len()));
+            s.push('\n');
+            for leg in TABLE_ROW_ORDER {
+                s.push_str(&format!("| {} |", leg.name()));
+                for c in &columns {
+                    s.push_str(&format!(" {} |", c[leg.index()].name()));
+                }
+                s.push('\n');
+            }
+            s.push('\n');
+            s.push_str(&diagram(kind, args.speed)?);
+            Ok(s)
+        }
+    }
+}
+
+/// Table columns: the paper's coordinator for the tripod, the gait's
+/// pattern for the others.
+fn table(kind: GaitKind, iterations: u32) -> Vec<[Phase; LEG_COUNT]> {
+    if kind == GaitKind::Tripod {
+        let mut c = Coordinator::tripod();
+        (0..iterations).map(|_| c.iterate().phase).collect()
+    } else {
+        let gait = kind.gait();
+        let k = gait.columns_per_cycle() as f32;
+        (0..iterations)
+            .map(|i| {
+                let t = (i as f32 + 0.5) / k;
+                Leg::ALL.map(|leg| gait.phase_at(leg, t))
+            })
+            .collect()
+    }
+}
+
+fn engine(kind: GaitKind, speed: Option<f32>) -> Result<(GaitEngine, Inputs), String> {
+    let mode = match speed {
+        Some(_) => GaitMode::SpeedDriven,
+        None => GaitMode::Fixed(kind.gait()),
+    };
+    let engine = GaitEngine::new(EngineConfig {
+        mode,
+        ..EngineConfig::default()
+    })
+    .map_err(|e| e.to_string())?;
+    let command = BodyCommand::new(speed.unwrap_or(DEFAULT_SPEED_M_S), 0.0, 0.0)
+        .map_err(|e| e.to_string())?;
+    engine
+        .config()
+        .limits
+        .check(&command)
+        .map_err(|e| e.to_string())?;
+    Ok((engine, Inputs::open_loop(command)))
+}
+
+/// ASCII footfall diagram of two cycles after the engine has settled.
+fn diagram(kind: GaitKind, speed: Option<f32>) -> Result<String, String> {
+    let (mut e, inputs) = engine(kind, speed)?;
+    let dt = 0.005;
+    for _ in 0..1200 {
+        e.tick(dt, &inputs).map_err(|e| e.to_string())?;
+    }
+    let period_s = 1.0 / e.output().frequency_hz;
+    let width = 72;
+    let ticks_per_col = ((2.0 * period_s / dt) / width as f32).max(1.0) as usize;
+    let mut rows = vec![String::new(); LEG_COUNT];
+    for _ in 0..width {
+        let mut down = [0usize; LEG_COUNT];
+        for _ in 0..ticks_per_col {
+            let o = e.tick(dt, &inputs).map_err(|e| e.to_string())?;
+            for (d, s) in down.iter_mut().zip(o.stance.iter()) {
+                *d += usize::from(*s);
+            }
+        }
+        for (row, d) in rows.iter_mut().zip(down.iter()) {
+            row.push(if 2 * d >= ticks_per_col { '#' } else { '-' });
+        }
+    }
+    let o = e.output();
+    let mut s = format!(
+        "footfall diagram ({} cycles, {:.2} Hz, duty factor {:.3}; # stance, - swing)\n",
+        2, o.frequency_hz, o.duty_factor
+    );
+    for leg in TABLE_ROW_ORDER {
+        s.push_str(&format!("{}  {}\n", leg.name(), rows[leg.index()]));
+    }
+    Ok(s)
+}
+
+fn timeline(kind: GaitKind, args: &Args, seconds: f32) -> Result<String, String> {
+    if !(args.dt > 0.0 && args.dt <= f64::from(gait_core::MAX_DT_S)) {
+        return Err(format!(
+            "--dt {} must be in (0, {}]",
+            args.dt,
+            gait_core::MAX_DT_S
+        ));
+    }
+    if !(seconds > 0.0 && seconds <= 3600.0) {
+        return Err(format!("--seconds {seconds} must be in (0, 3600]"));
+    }
+    let (mut e, inputs) = engine(kind, args.speed)?;
+    let n = (f64::from(seconds) / args.dt).round() as usize;
+    let mut ticks = Vec::with_capacity(n);
+    for k in 1..=n {
+        let o = e.tick(args.dt as f32, &inputs).map_err(|e| e.to_string())?;
+        ticks.push(Tick {
+            t: k as f64 * args.dt,
+            phase: o.phase,
+            stance: o.stance,
+        });
+    }
+    let t = TimelineJson {
+        legs: Leg::ALL.iter().map(|l| l.name()).collect(),
+        gait: if args.speed.is_some() {
+            "speed-driven"
+        } else {
+            kind.name()
+        },
+        dt: args.dt,
+        ticks,
+    };
+    serde_json::to_string(&t).map_err(|e| e.to_string())
+}
+
+#[allow(dead_code)] // unused when tests/gait.rs includes this file
+fn main() {
+    match run(&Args::parse()) {
+        Ok(s) => println!("{s}"),
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::exit(2);
+        }
+    }
+}
