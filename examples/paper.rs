@@ -17,7 +17,9 @@ use clap::Parser;
 use gait_core::Gait;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
-use sim_rapier::experiments::{FollowerConfig, MazeWorld, run_escape_experiment, run_maze_experiment};
+use sim_rapier::experiments::{
+    FollowerConfig, MazeWorld, run_escape_experiment, run_maze_experiment,
+};
 use sim_rapier::plot::{Scene, gait_diagram_svg, trajectory_svg};
 use sim_rapier::{McapLog, SimError, Walker};
 use snn::escape::{EscapeConfig, EscapeLoopConfig, EscapeNetwork};
@@ -80,7 +82,10 @@ fn escape(args: &Args, dir: &Path) -> Result<(), Box<dyn std::error::Error>> {
         &mut walker,
         &mut policy,
         toad,
-        &EscapeLoopConfig { iterations: args.iterations, step_s: args.step_s },
+        &EscapeLoopConfig {
+            iterations: args.iterations,
+            step_s: args.step_s,
+        },
         FollowerConfig::default(),
     );
     let wall_seconds = start.elapsed().as_secs_f64();
@@ -94,9 +99,18 @@ fn escape(args: &Args, dir: &Path) -> Result<(), Box<dyn std::error::Error>> {
         &dir.join("trajectory.svg"),
         "Experiment 1: escape from a toad (physics)",
         walker.recorder().samples(),
-        &Scene { toad_xy_m: Some(toad), marks_m: &marks, ..Scene::default() },
+        &Scene {
+            toad_xy_m: Some(toad),
+            marks_m: &marks,
+            ..Scene::default()
+        },
     )?;
-    gait_diagram_svg(&dir.join("gait.svg"), "Measured foot contacts (black = stance)", walker.recorder().samples(), None)?;
+    gait_diagram_svg(
+        &dir.join("gait.svg"),
+        "Measured foot contacts (black = stance)",
+        walker.recorder().samples(),
+        None,
+    )?;
     let iterations: Vec<_> = trace
         .iterations
         .iter()
@@ -108,11 +122,18 @@ fn escape(args: &Args, dir: &Path) -> Result<(), Box<dyn std::error::Error>> {
                 "distance_before_m": i.distance_before_m, "distance_after_m": i.distance_after_m})
         })
         .collect();
-    write_json(&dir.join("summary.json"), &json!({"experiment": "escape", "toad_xy_m": toad,
-        "iterations": iterations, "metrics": summary}))?;
+    write_json(
+        &dir.join("summary.json"),
+        &json!({"experiment": "escape", "toad_xy_m": toad,
+        "iterations": iterations, "metrics": summary}),
+    )?;
     println!(
         "escape: distance to toad per iteration {:?} m, {} falls, {:.1} s simulated in {:.2} s",
-        summary.toad_distance_m.iter().map(|d| (d * 1000.0).round() / 1000.0).collect::<Vec<_>>(),
+        summary
+            .toad_distance_m
+            .iter()
+            .map(|d| (d * 1000.0).round() / 1000.0)
+            .collect::<Vec<_>>(),
         summary.falls,
         summary.duration_s,
         wall_seconds
@@ -123,14 +144,33 @@ fn escape(args: &Args, dir: &Path) -> Result<(), Box<dyn std::error::Error>> {
 fn maze(args: &Args, dir: &Path) -> Result<(), Box<dyn std::error::Error>> {
     std::fs::create_dir_all(dir)?;
     let maze = qmaze::Maze::paper();
-    let training = qmaze::train(&maze, &qmaze::Config { seed: args.seed, ..qmaze::Config::default() }, &qmaze::ReferenceRewards::default())?;
-    let route = training.best_route.clone().ok_or("Q-learning found no route")?;
-    let world = MazeWorld { cell_m: args.cell_m, ..MazeWorld::default() };
+    let training = qmaze::train(
+        &maze,
+        &qmaze::Config {
+            seed: args.seed,
+            ..qmaze::Config::default()
+        },
+        &qmaze::ReferenceRewards::default(),
+    )?;
+    let route = training
+        .best_route
+        .clone()
+        .ok_or("Q-learning found no route")?;
+    let world = MazeWorld {
+        cell_m: args.cell_m,
+        ..MazeWorld::default()
+    };
     let mut walker = Walker::hexapod(Gait::tripod())?;
     walker.attach_log(McapLog::create(&dir.join("run.mcap"), 30.0)?);
     let pb = bar(route.moves() as u64, "maze");
     let start = Instant::now();
-    let result = run_maze_experiment(&mut walker, &maze, &route, &world, &FollowerConfig::default());
+    let result = run_maze_experiment(
+        &mut walker,
+        &maze,
+        &route,
+        &world,
+        &FollowerConfig::default(),
+    );
     let wall_seconds = start.elapsed().as_secs_f64();
     walker.finish_log()?;
     let outcome = result?;
@@ -143,14 +183,26 @@ fn maze(args: &Args, dir: &Path) -> Result<(), Box<dyn std::error::Error>> {
         &dir.join("trajectory.svg"),
         "Experiment 2: Q-learning route through the maze (physics)",
         walker.recorder().samples(),
-        &Scene { walls: &walls, route_m: &outcome.waypoints_m, ..Scene::default() },
+        &Scene {
+            walls: &walls,
+            route_m: &outcome.waypoints_m,
+            ..Scene::default()
+        },
     )?;
     let t_end = summary.duration_s;
-    gait_diagram_svg(&dir.join("gait.svg"), "Measured foot contacts, last 10 s (black = stance)", walker.recorder().samples(), Some([(t_end - 10.0).max(0.0), t_end]))?;
-    write_json(&dir.join("summary.json"), &json!({"experiment": "maze", "cell_m": world.cell_m,
+    gait_diagram_svg(
+        &dir.join("gait.svg"),
+        "Measured foot contacts, last 10 s (black = stance)",
+        walker.recorder().samples(),
+        Some([(t_end - 10.0).max(0.0), t_end]),
+    )?;
+    write_json(
+        &dir.join("summary.json"),
+        &json!({"experiment": "maze", "cell_m": world.cell_m,
         "moves": outcome.moves, "reached_goal": outcome.reached_goal, "time_to_goal_s": outcome.time_to_goal_s,
         "wall_contact_ticks": outcome.wall_contact_ticks, "route_cells": route.cells().iter().map(|c| [c.col, c.row]).collect::<Vec<_>>(),
-        "waypoints_m": outcome.waypoints_m, "metrics": summary}))?;
+        "waypoints_m": outcome.waypoints_m, "metrics": summary}),
+    )?;
     println!(
         "maze: {} moves, goal reached {} after {:.1} s, {} wall-contact ticks, {} falls, simulated in {:.2} s",
         outcome.moves,
@@ -166,7 +218,11 @@ fn maze(args: &Args, dir: &Path) -> Result<(), Box<dyn std::error::Error>> {
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args = Args::parse();
     if args.toad.len() != 2 || args.toad.iter().any(|v| !v.is_finite()) {
-        return Err(Box::new(SimError::BadParameter { name: "toad", value: f64::NAN, why: "two finite coordinates" }));
+        return Err(Box::new(SimError::BadParameter {
+            name: "toad",
+            value: f64::NAN,
+            why: "two finite coordinates",
+        }));
     }
     escape(&args, &args.out.join("escape"))?;
     maze(&args, &args.out.join("maze"))?;

@@ -41,13 +41,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             rng.random_range(-0.4..0.4),
         )?;
         if rng.random_bool(0.2) {
-            let kind = [GaitKind::Tripod, GaitKind::Tetrapod, GaitKind::Wave][rng.random_range(0..3)];
+            let kind =
+                [GaitKind::Tripod, GaitKind::Tetrapod, GaitKind::Wave][rng.random_range(0..3)];
             walker.set_gait(kind.gait());
         }
         walker.run(command, args.change_every_s)?;
         let s = walker.sim().body_state();
         if walker.recorder().is_fallen(&s) {
-            return Err(format!("fell in segment {k} at t = {:.1} s with {command:?}", walker.sim().time_s()).into());
+            return Err(format!(
+                "fell in segment {k} at t = {:.1} s with {command:?}",
+                walker.sim().time_s()
+            )
+            .into());
         }
     }
     let summary = walker.summary();

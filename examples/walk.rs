@@ -57,7 +57,8 @@ struct Args {
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args = Args::parse();
-    let kind = GaitKind::from_name(&args.gait).ok_or_else(|| format!("unknown gait `{}`", args.gait))?;
+    let kind =
+        GaitKind::from_name(&args.gait).ok_or_else(|| format!("unknown gait `{}`", args.gait))?;
     let desc = match &args.urdf {
         Some(p) => RobotDescription::from_urdf_file(p, Default::default())?,
         None => RobotDescription::hexapod()?,
@@ -122,7 +123,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             summary.mean_height_m,
             summary.nominal_height_m,
             summary.falls,
-            summary.duty_factor_measured.map(|d| (d * 100.0).round() / 100.0),
+            summary
+                .duty_factor_measured
+                .map(|d| (d * 100.0).round() / 100.0),
             summary.physics_steps,
             wall_seconds,
             summary.duration_s / wall_seconds

@@ -28,8 +28,18 @@ fn escape_log(path: &std::path::Path) -> Vec<f64> {
     let mut net = EscapeNetwork::build(&EscapeConfig::default()).unwrap();
     let mut w = Walker::hexapod(Gait::tripod()).unwrap();
     w.attach_log(McapLog::create(path, 30.0).unwrap());
-    let cfg = EscapeLoopConfig { iterations: 2, step_s: 1.0 };
-    run_escape_experiment(&mut w, &mut net, [-0.3, 0.2], &cfg, FollowerConfig::default()).unwrap();
+    let cfg = EscapeLoopConfig {
+        iterations: 2,
+        step_s: 1.0,
+    };
+    run_escape_experiment(
+        &mut w,
+        &mut net,
+        [-0.3, 0.2],
+        &cfg,
+        FollowerConfig::default(),
+    )
+    .unwrap();
     w.finish_log().unwrap();
     w.summary().toad_distance_m
 }
@@ -42,5 +52,8 @@ fn escape_run_in_physics_is_deterministic_to_the_byte() {
     let (da, db) = (escape_log(&a), escape_log(&b));
     assert_eq!(da, db);
     assert!(da[1] > da[0], "{da:?}");
-    assert!(std::fs::read(&a).unwrap() == std::fs::read(&b).unwrap(), "MCAP files differ");
+    assert!(
+        std::fs::read(&a).unwrap() == std::fs::read(&b).unwrap(),
+        "MCAP files differ"
+    );
 }
