@@ -23,7 +23,7 @@ doc:
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --workspace --no-deps
 
 ## Benchmarks side by side with their peers (each target installs its peer).
-bench: bench-gait bench-qmaze bench-sim bench-py
+bench: bench-gait bench-py bench-qmaze bench-snn bench-sim
 
 ## The main job: both experiments end to end.
 paper:
@@ -53,6 +53,16 @@ py-test: py-install
 bench-py: py-install
 	$(CARGO) build --release --example walk
 	$(VPY) benches/py/bench_step.py
+
+## Q-learning maze: the reference algorithm in Python with a pandas table (as
+## the reference code), the same with numpy, and qmaze, on the same maze and
+## episode count in one run; prints steps/s and the ratios.
+.PHONY: bench-qmaze
+bench-qmaze:
+	test -x .venv-bench-qmaze/bin/python || python3 -m venv .venv-bench-qmaze
+	.venv-bench-qmaze/bin/python -m pip install -q pandas numpy
+	$(CARGO) build --release --example qmaze
+	.venv-bench-qmaze/bin/python benches/peers/qmaze_peer.py --ours "$(CARGO) run --quiet --release --example qmaze --"
 
 ## gait-core without std: the thumbv7em build (when the target is installed)
 ## and a host static library that fails to link if std leaks in.
@@ -84,20 +94,18 @@ bench-gait:
 	$(CARGO) bench -p gait-core --bench gait
 	$(BENCH_GAIT_VENV)/bin/python benches/peers/flygym_cpg.py --criterion $(abspath $(or $(CARGO_TARGET_DIR),target))/criterion
 
-## Q-learning maze: the reference algorithm in Python with a pandas table (as
-## the reference code), the same with numpy, and qmaze, on the same maze and
-## episode count in one run; prints steps/s and the ratios.
-.PHONY: bench-qmaze
-bench-qmaze:
-	test -x .venv-bench-qmaze/bin/python || python3 -m venv .venv-bench-qmaze
-	.venv-bench-qmaze/bin/python -m pip install -q pandas numpy
-	$(CARGO) build --release --example qmaze
-	.venv-bench-qmaze/bin/python benches/peers/qmaze_peer.py --ours "$(CARGO) run --quiet --release --example qmaze --"
+## Spiking escape network: Nengo 4.1 (own venv) and snn build and run the same
+## network in one run (4 x 100 and 4 x 5000 neurons); prints the ratios.
+.PHONY: bench-snn
+bench-snn:
+	test -x .venv-bench-snn/bin/python || python3 -m venv .venv-bench-snn
+	.venv-bench-snn/bin/python -m pip install -q "nengo==4.1.0" scipy
+	$(CARGO) build --release -p snn --example escape_bench
+	python3 benches/peers/snn_ratios.py --python .venv-bench-snn/bin/python --ours "$(CARGO) run --quiet --release -p snn --example escape_bench --" $(if $(SNN_SIZES),--sizes $(SNN_SIZES))
 
 ## sim-rapier: the MCAP reader test on its own (make py-test also runs it), the
 ## MuJoCo peer benchmark and the 10-minute soak walk.
 .PHONY: py-mcap-test bench-sim soak
-PYTHON ?= python3
 .venv-mcap-test/.installed:
 	$(PYTHON) -m venv .venv-mcap-test
 	.venv-mcap-test/bin/python -m pip install -q pytest==9.2.0 mcap==1.6.0

@@ -33,14 +33,24 @@ def run(n, hold, seed, reg):
             nengo.Connection(a, b, solver=solver)
         nengo.Connection(stages[-1], pivot, function=lambda x: -x, solver=solver)
         probe = nengo.Probe(pivot, synapse=0.01)
-    t0 = time.perf_counter()
-    sim = nengo.Simulator(net, progress_bar=False)
-    build_s = time.perf_counter() - t0
+    # The machine is shared: best of 20 builds and 3 runs for small networks
+    # (as the snn side does).
+    repeats = 20 if n <= 1000 else 1
+    build_s = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        sim = nengo.Simulator(net, progress_bar=False)
+        build_s = min(build_s, time.perf_counter() - t0)
+        if _ < repeats - 1:
+            sim.close()
     duration = hold * len(strikes)
+    run_s = float("inf")
     with sim:
-        t1 = time.perf_counter()
-        sim.run(duration, progress_bar=False)
-        run_s = time.perf_counter() - t1
+        for _ in range(min(repeats, 3)):
+            sim.reset()
+            t1 = time.perf_counter()
+            sim.run(duration, progress_bar=False)
+            run_s = min(run_s, time.perf_counter() - t1)
         data = sim.data[probe][:, 0] * 180.0
     steps = len(data)
     per = steps // len(strikes)

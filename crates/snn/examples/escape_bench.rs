@@ -4,7 +4,8 @@
 //! `cargo run -p snn --release --example escape_bench -- N [HOLD_S]` prints one
 //! JSON line: build time, the sequential run (one thread, the strikes one
 //! after another as Nengo runs them) and the batched run (independent
-//! trials in parallel), with the MAE of each.
+//! trials in parallel), with the MAE of each. Times are the best of 20
+//! builds and 3 runs for networks up to 1000 neurons per stage.
 
 use std::sync::Arc;
 use std::time::Instant;
@@ -25,9 +26,18 @@ fn main() -> Result<(), SnnError> {
         ..EscapeConfig::default()
     };
     let strikes = benchmark_strikes_deg();
-    let t0 = Instant::now();
-    let mut net = EscapeNetwork::build(&config)?;
-    let build_wall_s = t0.elapsed().as_secs_f64();
+    // The machine is shared: report the best of a few repetitions (as the
+    // Nengo script does) for small networks.
+    let repeats = if n <= 1000 { 20 } else { 1 };
+    let mut build_wall_s = f64::INFINITY;
+    let mut built = None;
+    for _ in 0..repeats {
+        let t0 = Instant::now();
+        let net = EscapeNetwork::build(&config)?;
+        build_wall_s = build_wall_s.min(t0.elapsed().as_secs_f64());
+        built = Some(net);
+    }
+    let mut net = built.expect("at least one build");
 
     // Sequential, single thread: one simulator, the cerci input steps
     // through the strikes like the Nengo script's input node.
@@ -44,9 +54,13 @@ fn main() -> Result<(), SnnError> {
         })),
     )?;
     let duration_s = hold_s * strikes.len() as f64;
-    let t1 = Instant::now();
-    sim.run(duration_s)?;
-    let seq_wall_s = t1.elapsed().as_secs_f64();
+    let mut seq_wall_s = f64::INFINITY;
+    for _ in 0..repeats.min(3) {
+        sim.reset();
+        let t1 = Instant::now();
+        sim.run(duration_s)?;
+        seq_wall_s = seq_wall_s.min(t1.elapsed().as_secs_f64());
+    }
     let data = sim.data(probe)?;
     let per = data.len() / strikes.len();
     let mut seq_abs = 0.0;
@@ -56,9 +70,14 @@ fn main() -> Result<(), SnnError> {
     }
     let seq_mae_deg = seq_abs / strikes.len() as f64;
 
-    let t2 = Instant::now();
-    let eval = net.evaluate(&strikes)?;
-    let batch_wall_s = t2.elapsed().as_secs_f64();
+    let mut batch_wall_s = f64::INFINITY;
+    let mut eval = None;
+    for _ in 0..repeats.min(3) {
+        let t2 = Instant::now();
+        eval = Some(net.evaluate(&strikes)?);
+        batch_wall_s = batch_wall_s.min(t2.elapsed().as_secs_f64());
+    }
+    let eval = eval.expect("at least one run");
     println!(
         "{{\"neurons_per_stage\": {n}, \"simulated_s\": {duration_s}, \"build_wall_s\": {build_wall_s}, \
          \"run_wall_s\": {seq_wall_s}, \"mae_deg\": {seq_mae_deg}, \"batch_wall_s\": {batch_wall_s}, \

@@ -29,6 +29,9 @@ impl Default for SimConfig {
     }
 }
 
+/// Activity-matrix size above which building uses all threads.
+pub(crate) const PARALLEL_MIN_ENTRIES: usize = 1 << 18;
+
 /// The parameters an ensemble was built with.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BuiltEnsemble {
@@ -98,14 +101,20 @@ impl BuiltEnsemble {
         let (n, d) = (self.n_neurons, self.dimensions);
         let rate = self.neuron_type.rate_model();
         let mut out = vec![0.0; points.len() / d * n];
-        out.par_chunks_mut(n)
-            .zip(points.par_chunks(d))
-            .for_each(|(row, x)| {
-                self.currents(x, row);
-                for v in row.iter_mut() {
-                    *v = rate.rate(*v);
-                }
-            });
+        let fill = |(row, x): (&mut [f64], &[f64])| {
+            self.currents(x, row);
+            for v in row.iter_mut() {
+                *v = rate.rate(*v);
+            }
+        };
+        // Threads pay off only for big populations; small ones stay on this thread.
+        if out.len() > PARALLEL_MIN_ENTRIES {
+            out.par_chunks_mut(n)
+                .zip(points.par_chunks(d))
+                .for_each(fill);
+        } else {
+            out.chunks_mut(n).zip(points.chunks(d)).for_each(fill);
+        }
         out
     }
 
@@ -205,9 +214,10 @@ impl Model {
                 expected: "must be <= 0.1 s",
             });
         }
+        // Ensembles, and then decoders, are independent: build them in parallel.
         let ensembles = net
             .ensembles
-            .iter()
+            .par_iter()
             .enumerate()
             .map(|(i, spec)| {
                 let seed = spec.seed.unwrap_or_else(|| mix_seed(net.seed, 1, i as u64));
@@ -233,7 +243,7 @@ impl Model {
         let node_sizes = net.nodes.iter().map(NodeKind::size_out).collect();
         let conns = net
             .connections
-            .iter()
+            .par_iter()
             .map(|c| {
                 let d_out = net.size_in(c.post)?;
                 let filter = c.spec.synapse.map(|s| s.discretise(dt_s)).transpose()?;
@@ -882,7 +892,7 @@ impl Simulator {
 
     /// Mutable access to the model (e.g. to set trained weights); resets the state.
     pub fn model_mut(&mut self) -> &mut Model {
-        self.state = self.model.new_state(self.state.trial);
+        self.reset();
         Arc::make_mut(&mut self.model)
     }
 
@@ -910,9 +920,12 @@ impl Simulator {
         Ok(())
     }
 
-    /// Back to time zero with the initial state (same seed, same result).
+    /// Back to time zero with the initial state (same seed, same result);
+    /// inputs set with [`Simulator::set_input`] stay.
     pub fn reset(&mut self) {
+        let overrides = std::mem::take(&mut self.state.overrides);
         self.state = self.model.new_state(self.state.trial);
+        self.state.overrides = overrides;
     }
 
     /// The current state (probe data, spike counts).

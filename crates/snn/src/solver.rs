@@ -20,8 +20,78 @@ impl Default for LstsqL2 {
     }
 }
 
-/// Rows of the activity matrix handled per block when forming `A^T A`.
-const BLOCK_ROWS: usize = 512;
+/// Block size of the Gram product and the Cholesky factorisation.
+const BLOCK: usize = 256;
+
+/// `at * at^T` for `at` of `n x m`, computing only the blocks on and below
+/// the diagonal (in parallel for large `n`) and mirroring them.
+fn gram(at: &DMatrix<f64>) -> DMatrix<f64> {
+    let n = at.nrows();
+    if n <= 2 * BLOCK {
+        return at * at.transpose();
+    }
+    let starts: Vec<usize> = (0..n).step_by(BLOCK).collect();
+    // Block column j: rows j.. of the lower triangle.
+    let cols: Vec<(usize, DMatrix<f64>)> = starts
+        .par_iter()
+        .map(|&j| {
+            let w = BLOCK.min(n - j);
+            let lower = at.rows(j, n - j);
+            let right = at.rows(j, w).transpose();
+            (j, lower * right)
+        })
+        .collect();
+    let mut g = DMatrix::zeros(n, n);
+    for (j, block) in cols {
+        let w = block.ncols();
+        g.view_mut((j, j), (n - j, w)).copy_from(&block);
+        g.view_mut((j, j), (w, n - j)).copy_from(&block.transpose());
+    }
+    g
+}
+
+/// Right-looking blocked Cholesky: diagonal blocks by nalgebra, panels by
+/// triangular solves, trailing updates as matrix products (in parallel by
+/// block column). Returns the lower factor `L` with `G = L L^T`.
+fn blocked_cholesky(mut g: DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let n = g.nrows();
+    if n <= 2 * BLOCK {
+        return Cholesky::new(g).map(|c| c.unpack());
+    }
+    let mut k = 0;
+    while k < n {
+        let kb = BLOCK.min(n - k);
+        let l11 = Cholesky::new(g.view((k, k), (kb, kb)).into_owned())?.unpack();
+        g.view_mut((k, k), (kb, kb)).copy_from(&l11);
+        let rest = n - k - kb;
+        if rest > 0 {
+            // L21 = G21 L11^-T, i.e. L11 L21^T = G21^T.
+            let mut l21t = g.view((k + kb, k), (rest, kb)).transpose();
+            if !l11.solve_lower_triangular_mut(&mut l21t) {
+                return None;
+            }
+            let l21 = l21t.transpose();
+            g.view_mut((k + kb, k), (rest, kb)).copy_from(&l21);
+            // G22 -= L21 L21^T on and below the diagonal, block column by block column.
+            let starts: Vec<usize> = (0..rest).step_by(BLOCK).collect();
+            let updates: Vec<(usize, DMatrix<f64>)> = starts
+                .par_iter()
+                .map(|&j| {
+                    let w = BLOCK.min(rest - j);
+                    (j, l21.rows(j, rest - j) * l21t.columns(j, w))
+                })
+                .collect();
+            for (j, u) in updates {
+                let w = u.ncols();
+                let mut v = g.view_mut((k + kb + j, k + kb + j), (rest - j, w));
+                v -= &u;
+            }
+        }
+        k += kb;
+    }
+    g.fill_upper_triangle(0.0, 1);
+    Some(g)
+}
 
 impl LstsqL2 {
     /// A solver with regularisation `reg`.
@@ -70,35 +140,22 @@ impl LstsqL2 {
         }
         let max_a = activities.iter().copied().fold(0.0_f64, f64::max);
         let sigma = self.reg * max_a;
-        // Gram matrix and right-hand side, accumulated block by block so that
-        // large populations never hold the whole activity matrix twice, and
-        // blocks run in parallel.
-        let blocks: Vec<usize> = (0..m).step_by(BLOCK_ROWS).collect();
-        let partial = |start: usize| {
-            let rows = BLOCK_ROWS.min(m - start);
-            // Column-major n x rows: column k is the activities of one point.
-            let at =
-                DMatrix::from_column_slice(n, rows, &activities[start * n..(start + rows) * n]);
-            let y = DMatrix::from_row_slice(rows, d, &targets[start * d..(start + rows) * d]);
-            let a = at.transpose();
-            (&at * &a, &at * &y)
-        };
-        let (mut gram, rhs) = blocks
-            .par_iter()
-            .map(|&s| partial(s))
-            .reduce_with(|(g1, b1), (g2, b2)| (g1 + g2, b1 + b2))
-            .ok_or(SnnError::ZeroCount {
-                what: "evaluation points",
-                value: 0,
-            })?;
+        // Column-major n x m: column k is the activities at eval point k.
+        let at = DMatrix::from_column_slice(n, m, activities);
+        let y = DMatrix::from_row_slice(m, d, targets);
+        let mut gram = gram(&at);
+        let rhs = &at * &y;
         let lambda = m as f64 * sigma * sigma;
         for i in 0..n {
             gram[(i, i)] += lambda;
         }
-        let chol = Cholesky::new(gram).ok_or_else(|| {
+        let l = blocked_cholesky(gram).ok_or_else(|| {
             SnnError::Solver("A^T A + m sigma^2 I is not positive definite (try reg > 0)".into())
         })?;
-        let x = chol.solve(&rhs);
+        let mut x = rhs;
+        if !l.solve_lower_triangular_mut(&mut x) || !l.tr_solve_lower_triangular_mut(&mut x) {
+            return Err(SnnError::Solver("singular Cholesky factor".into()));
+        }
         if x.iter().any(|v| !v.is_finite()) {
             return Err(SnnError::Solver("non-finite decoders".into()));
         }
@@ -134,6 +191,31 @@ mod tests {
         let x0 = LstsqL2::new(0.0).solve(&a, n, &y, 1).unwrap();
         let x1 = LstsqL2::new(0.5).solve(&a, n, &y, 1).unwrap();
         assert!(x1.norm() < x0.norm());
+    }
+
+    #[test]
+    fn blocked_solve_matches_plain_cholesky_on_a_large_problem() {
+        // Large enough for the blocked paths (n > 2 blocks).
+        let (n, m) = (700, 1500);
+        let a: Vec<f64> = (0..n * m)
+            .map(|k| ((k * 7919 % 1009) as f64 / 1009.0 - 0.3).max(0.0))
+            .collect();
+        let y: Vec<f64> = (0..m).map(|k| (k as f64 * 0.01).sin()).collect();
+        let x = LstsqL2::new(0.05).solve(&a, n, &y, 1).unwrap();
+        let at = DMatrix::from_column_slice(n, m, &a);
+        let sigma = 0.05 * a.iter().copied().fold(0.0, f64::max);
+        let mut g = &at * at.transpose();
+        for i in 0..n {
+            g[(i, i)] += m as f64 * sigma * sigma;
+        }
+        let reference = Cholesky::new(g)
+            .unwrap()
+            .solve(&(&at * DMatrix::from_column_slice(m, 1, &y)));
+        assert!(
+            (&x - &reference).norm() <= 1e-8 * reference.norm(),
+            "{}",
+            (&x - &reference).norm()
+        );
     }
 
     #[test]
