@@ -47,6 +47,8 @@ def test_probes_are_arrays(net):
     assert p["t_s"].shape == (200,)
     assert p["spikes"].shape == (200, 4) and p["spikes"].sum() > 0
     assert p["voltages"].shape == (200, 4, 100)
+    assert p["pivot_deg"].shape == (200,)
+    assert p["pivot_deg"][-20:].mean() < -20.0  # a strike from the right (+60) turns left
     # Every stage fires, and the input stage fires first.
     assert (p["spikes"].sum(axis=0) > 0).all()
     first = [int(np.argmax(p["spikes"][:, k] > 0)) for k in range(4)]
@@ -65,3 +67,17 @@ def test_escape_loop_moves_away():
     assert d[-1] > 0.3 and np.all(np.diff(d) > 0)
     r2 = hx.run_kinematic_escape([0.0, -0.3], [0.0, 0.0, 0.0], hx.EscapeNetwork(50, seed=1), iterations=3)
     assert r2["distance_m"][-1] > 0.3
+
+
+@pytest.mark.parametrize("loss", ["mae", "mse"])
+def test_training_from_random_weights(loss):
+    net = hx.EscapeNetwork(60, seed=2, hold_s=0.2)
+    history = net.train(loss=loss, epochs=150, seed=1)
+    assert history.shape == (150,)
+    assert history[-1] < 0.5 * history[0]
+    e = net.evaluate()
+    assert e["share_turns_away"] >= 0.9
+    with pytest.raises(hx.SnnError):
+        net.train(loss="hinge")
+    with pytest.raises(hx.SnnError):
+        net.train(epochs=0)

@@ -152,6 +152,42 @@ impl PyEscapeNetwork {
         let inner = detached(py, || EscapeNetwork::build(&config).map_err(errors::snn))?;
         Ok(Self { inner })
     }
+    /// Replaces the solved decoders by weights trained from random initial weights through the
+    /// rate model (the paper's procedure) with loss "mae" or "mse" on `samples` strikes around the
+    /// circle (GIL released). Returns the loss per epoch, shape (epochs,).
+    #[pyo3(signature = (*, loss = "mae", epochs = 300, samples = 72, learning_rate = 0.02, reg = 0.02, seed = 0))]
+    #[allow(clippy::too_many_arguments)]
+    fn train<'py>(
+        &mut self,
+        py: Python<'py>,
+        loss: &str,
+        epochs: usize,
+        samples: usize,
+        learning_rate: f64,
+        reg: f64,
+        seed: u64,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let loss = match loss {
+            "mae" => snn::train::Loss::Mae,
+            "mse" => snn::train::Loss::Mse,
+            other => {
+                return Err(errors::SnnError::new_err(format!(
+                    "unknown loss {other:?} (\"mae\" or \"mse\")"
+                )));
+            }
+        };
+        let config = snn::train::TrainConfig {
+            loss,
+            epochs,
+            learning_rate,
+            reg,
+            seed,
+            ..snn::train::TrainConfig::default()
+        };
+        let net = &mut self.inner;
+        let report = detached(py, move || net.train(samples, &config).map_err(errors::snn))?;
+        Ok(out(py, &[report.loss.len()], report.loss))
+    }
     /// Total neurons in the four stages.
     #[getter]
     fn n_neurons(&self) -> usize {
@@ -245,7 +281,7 @@ impl PyEscapeNetwork {
         Ok((l[0], l[1], l[2]))
     }
     /// Probes of one trial holding `strike_deg` for `duration_s`: a dict with `t_s` (T,),
-    /// `spikes` (T, 4) spikes per step and stage,
+    /// `pivot_deg` (T,) the decoded, filtered output, `spikes` (T, 4) spikes per step and stage,
     /// `voltages` (T, 4, neurons_per_stage) membrane voltages.
     #[pyo3(signature = (strike_deg, duration_s = 0.4))]
     fn probe<'py>(
@@ -265,8 +301,9 @@ impl PyEscapeNetwork {
         let n = self.inner.config().neurons_per_stage;
         let stages = self.inner.stages();
         let cerci = self.inner.cerci();
+        let pivot_probe = self.inner.pivot_probe();
         let net = &mut self.inner;
-        let (t, spikes, volts) = detached(py, move || {
+        let (t, pivot, spikes, volts) = detached(py, move || {
             let mut v = vec![0.0; codec.dimensions()];
             codec.encode(strike_deg, &mut v).map_err(errors::snn)?;
             let steps = (duration_s / net.config().dt_s).round().max(1.0) as u64;
@@ -288,11 +325,17 @@ impl PyEscapeNetwork {
                     volts.extend_from_slice(sim.state().voltages(*e).map_err(errors::snn)?);
                 }
             }
-            Ok((t, spikes, volts))
+            let data = sim.data(pivot_probe).map_err(errors::snn)?;
+            let pivot: Vec<f64> = data
+                .chunks(codec.dimensions())
+                .map(|r| codec.decode(r))
+                .collect();
+            Ok((t, pivot, spikes, volts))
         })?;
         let steps = t.len();
         let d = PyDict::new(py);
         d.set_item("t_s", out(py, &[steps], t))?;
+        d.set_item("pivot_deg", out(py, &[pivot.len()], pivot))?;
         d.set_item("spikes", out(py, &[steps, 4], spikes))?;
         d.set_item("voltages", out(py, &[steps, 4, n], volts))?;
         Ok(d)
