@@ -276,6 +276,8 @@ struct State {
     mode: GaitMode,
     gait: Gait,
     transition: Option<Transition>,
+    /// Phase rates of the last tick (cycles/s).
+    rates: [f32; LEG_COUNT],
 }
 
 /// The gait engine. No allocation, no clock: time comes in as `dt_s`.
@@ -285,6 +287,8 @@ struct State {
 pub struct GaitEngine {
     config: EngineConfig,
     neutral_m: [[f32; 3]; LEG_COUNT],
+    /// Sine and cosine of each mount yaw, for the body -> leg frame change.
+    mount_sin_cos: [(f32, f32); LEG_COUNT],
     state: State,
     output: Output,
 }
@@ -334,6 +338,7 @@ impl GaitEngine {
             mode: config.mode,
             gait,
             transition: None,
+            rates: [config.min_frequency_hz; LEG_COUNT],
         };
         let output = Output {
             phase: osc.phases(),
@@ -345,9 +350,11 @@ impl GaitEngine {
             frequency_hz: config.min_frequency_hz,
             duty_factor: gait.duty_factor(),
         };
+        let mount_sin_cos = config.geometry.legs.map(|l| math::sin_cos(l.mount_yaw_rad));
         Ok(Self {
             config,
             neutral_m,
+            mount_sin_cos,
             state,
             output,
         })
@@ -616,10 +623,21 @@ impl GaitEngine {
                 LimbState::quantise(Phase::Swing, leg.swing_u)
             };
         }
-        for leg in Leg::ALL {
-            out.joint_angles_rad[leg.index()] =
-                cfg.geometry.inverse(leg, out.foot_body_m[leg.index()])?;
+        for (((leg, q), p), (s, c)) in Leg::ALL
+            .iter()
+            .zip(out.joint_angles_rad.iter_mut())
+            .zip(out.foot_body_m.iter())
+            .zip(self.mount_sin_cos.iter())
+        {
+            let g = cfg.geometry.leg(*leg);
+            let [mx, my, mz] = g.mount_body_m;
+            let (dx, dy) = (p[0] - mx, p[1] - my);
+            let p_leg = [c * dx + s * dy, -s * dx + c * dy, p[2] - mz];
+            *q = g
+                .inverse_leg_frame(p_leg)
+                .map_err(|error| Error::Kinematics { leg: *leg, error })?;
         }
+        st.rates = rates;
         out.phase = phases;
         out.velocity = st.velocity;
         out.frequency_hz = frequency_hz;
@@ -640,9 +658,8 @@ impl GaitEngine {
     fn reserve_limited(&self, command: &BodyCommand) -> BodyCommand {
         let cfg = &self.config;
         let r = cfg.max_stride_m;
-        let f = self.output.frequency_hz.max(cfg.min_frequency_hz);
         let phases = self.state.osc.phases();
-        let rates = self.state.osc.rates(f, &self.state.gait.offsets_cycles());
+        let rates = &self.state.rates;
         let mut scale = 1.0f32;
         for (i, leg) in self.state.legs.iter().enumerate() {
             if !leg.stance {

@@ -169,10 +169,17 @@ impl LegGeometry {
     /// (tibia angle >= 0, knee above the foot). Errors when the target is
     /// out of reach or a joint would leave its limits.
     pub fn inverse(&self, foot_body_m: [f32; 3]) -> Result<[f32; 3], KinematicsError> {
-        if !foot_body_m.iter().all(|v| v.is_finite()) {
+        self.inverse_leg_frame(self.leg_from_body(foot_body_m))
+    }
+
+    /// [`LegGeometry::inverse`] for a target already in the leg frame
+    /// (origin at the coxa joint, x along the mount yaw, z up); saves the
+    /// frame change when the caller has the mount's sine and cosine at hand.
+    pub fn inverse_leg_frame(&self, foot_leg_m: [f32; 3]) -> Result<[f32; 3], KinematicsError> {
+        if !foot_leg_m.iter().all(|v| v.is_finite()) {
             return Err(KinematicsError::NonFinite);
         }
-        let [x, y, z] = self.leg_from_body(foot_body_m);
+        let [x, y, z] = foot_leg_m;
         let horizontal = math::hypot(x, y);
         if horizontal < 1e-6 {
             return Err(KinematicsError::OnCoxaAxis);
@@ -183,21 +190,25 @@ impl LegGeometry {
         let r = horizontal - self.coxa_m;
         let down = -z;
         let d2 = r * r + down * down;
-        let d = math::sqrt(d2);
         let (lf, lt) = (self.femur_m, self.tibia_m);
         let (min_m, max_m) = (math::abs(lf - lt), lf + lt);
-        if d > max_m || d < min_m {
+        if d2 > max_m * max_m || d2 < min_m * min_m {
             return Err(KinematicsError::OutOfReach {
-                distance_m: d,
+                distance_m: math::sqrt(d2),
                 min_m,
                 max_m,
             });
         }
-        let cos_q2 = ((d2 - lf * lf - lt * lt) / (2.0 * lf * lt)).clamp(-1.0, 1.0);
-        let q2 = math::acos(cos_q2);
-        let (s2, c2) = math::sin_cos(q2);
-        let q1 = math::atan2(down, r) - math::atan2(lt * s2, lf + lt * c2);
-        let angles = [q0, math::wrap_angle(q1), q2];
+        let c2 = ((d2 - lf * lf - lt * lt) / (2.0 * lf * lt)).clamp(-1.0, 1.0);
+        // Tibia-down branch: sin q2 >= 0. (1 - c)(1 + c) keeps precision near
+        // a straight or folded knee.
+        let s2 = math::sqrt((1.0 - c2) * (1.0 + c2));
+        let q2 = math::atan2(s2, c2);
+        // q1 = atan2(down, r) - atan2(lt s2, lf + lt c2), as one atan2 of
+        // the quotient of the two complex numbers.
+        let (a, b) = (lt * s2, lf + lt * c2);
+        let q1 = math::atan2(down * b - r * a, r * b + down * a);
+        let angles = [q0, q1, q2];
         for (joint, angle) in Joint::ALL.iter().zip(angles.iter()) {
             let l = self.limit(*joint);
             if !l.contains(*angle) {

@@ -69,11 +69,17 @@ pub fn sqrt(x: f32) -> f32 {
     if x == f32::INFINITY {
         return x;
     }
-    // Bit-level initial guess (within 4 %), then three Newton steps.
-    let mut y = f32::from_bits(0x1fbd_1df5 + (x.to_bits() >> 1));
-    y = 0.5 * (y + x / y);
-    y = 0.5 * (y + x / y);
-    0.5 * (y + x / y)
+    // Reciprocal square root: bit-level guess (within 3.5 %) and three
+    // division-free Newton steps, then one Newton step on the root itself
+    // to round it well. Divisions cost ten times a multiply on small cores.
+    let half = 0.5 * x;
+    let mut y = f32::from_bits(0x5f37_5a86 - (x.to_bits() >> 1));
+    y *= 1.5 - half * y * y;
+    y *= 1.5 - half * y * y;
+    y *= 1.5 - half * y * y;
+    let r = x * y;
+    // r + (x - r²)·y/2: Newton for sqrt with the reciprocal already known.
+    r + (x - r * r) * (0.5 * y)
 }
 
 /// Euclidean length of (x, y).
@@ -118,6 +124,25 @@ pub fn sin_cos(x_rad: f32) -> (f32, f32) {
     }
 }
 
+/// Sine and cosine of `x_cycles` full turns (angle 2π·x); the reduction is
+/// exact in turns, so phases need no π at all.
+pub fn sin_cos_cycles(x_cycles: f32) -> (f32, f32) {
+    if !x_cycles.is_finite() {
+        return (f32::NAN, f32::NAN);
+    }
+    let q = x_cycles * 4.0;
+    let k = floor(q + 0.5);
+    // x - k/4 is exact for |x| < 2^21; r in [-π/4, π/4].
+    let r = (x_cycles - k * 0.25) * TAU;
+    let (s, c) = (sin_poly(r), cos_poly(r));
+    match (k as i32) & 3 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
 /// Sine of an angle in radians.
 #[inline]
 pub fn sin(x_rad: f32) -> f32 {
@@ -130,55 +155,57 @@ pub fn cos(x_rad: f32) -> f32 {
     sin_cos(x_rad).1
 }
 
-/// Arctangent, result in (-π/2, π/2).
-pub fn atan(x: f32) -> f32 {
-    if x.is_nan() {
-        return f32::NAN;
-    }
-    let neg = x < 0.0;
-    let mut t = abs(x);
-    let mut offset = 0.0;
-    let mut invert = false;
-    if t > 1.0 {
-        t = 1.0 / t;
-        invert = true;
-    }
-    if t > TAN_PI_12 {
+/// Arctangent on [0, 1] (argument reduced by π/6 above tan(π/12)).
+#[inline]
+fn atan_unit(t: f32) -> f32 {
+    let (t, offset) = if t > TAN_PI_12 {
         // atan(t) = π/6 + atan((√3·t - 1) / (t + √3)), |argument| <= tan(π/12).
-        t = (SQRT_3 * t - 1.0) / (t + SQRT_3);
-        offset = FRAC_PI_6;
-    }
+        ((SQRT_3 * t - 1.0) / (t + SQRT_3), FRAC_PI_6)
+    } else {
+        (t, 0.0)
+    };
     let t2 = t * t;
-    let mut a = offset
-        + t * (1.0 + t2 * (-1.0 / 3.0 + t2 * (1.0 / 5.0 + t2 * (-1.0 / 7.0 + t2 * (1.0 / 9.0)))));
-    if invert {
-        a = FRAC_PI_2 - a;
-    }
-    if neg { -a } else { a }
+    offset + t * (1.0 + t2 * (-1.0 / 3.0 + t2 * (1.0 / 5.0 + t2 * (-1.0 / 7.0 + t2 * (1.0 / 9.0)))))
 }
 
-/// Four-quadrant arctangent of y/x, result in [-π, π].
+/// Arctangent, result in (-π/2, π/2).
+pub fn atan(x: f32) -> f32 {
+    atan2(x, 1.0)
+}
+
+/// Four-quadrant arctangent of y/x, result in [-π, π]; `atan2(0, 0)` is 0.
 pub fn atan2(y: f32, x: f32) -> f32 {
     if x.is_nan() || y.is_nan() {
         return f32::NAN;
     }
-    if x == 0.0 {
-        return if y > 0.0 {
-            FRAC_PI_2
-        } else if y < 0.0 {
-            -FRAC_PI_2
-        } else {
-            0.0
-        };
+    let (ax, ay) = (abs(x), abs(y));
+    if ax == 0.0 && ay == 0.0 {
+        return 0.0;
     }
-    let a = atan(y / x);
-    if x > 0.0 {
-        a
-    } else if y >= 0.0 {
-        a + PI
+    if ax == f32::INFINITY || ay == f32::INFINITY {
+        // Only the ratio's limit matters; keep the polynomial finite.
+        let (ix, iy) = (
+            if ax == f32::INFINITY {
+                1.0f32.copysign(x)
+            } else {
+                0.0
+            },
+            if ay == f32::INFINITY {
+                1.0f32.copysign(y)
+            } else {
+                0.0
+            },
+        );
+        return atan2(iy, ix);
+    }
+    // One division: the smaller over the larger magnitude, in [0, 1].
+    let a = if ay > ax {
+        FRAC_PI_2 - atan_unit(ax / ay)
     } else {
-        a - PI
-    }
+        atan_unit(ay / ax)
+    };
+    let a = if x < 0.0 { PI - a } else { a };
+    if y < 0.0 { -a } else { a }
 }
 
 /// Arccosine for c in [-1, 1] (NaN outside), result in [0, π].
@@ -216,6 +243,20 @@ mod tests {
                 .max((c as f64 - xd.cos()).abs());
         }
         assert!(worst < 2e-6, "worst sin/cos error {worst}");
+    }
+
+    #[test]
+    fn sin_cos_cycles_within_2e_6_of_std() {
+        let mut worst = 0.0f64;
+        for x in grid(-100.0, 100.0, 400_000).chain(grid(-2.0, 2.0, 100_000)) {
+            let (s, c) = sin_cos_cycles(x);
+            let a = x as f64 * 2.0 * std::f64::consts::PI;
+            worst = worst
+                .max((s as f64 - a.sin()).abs())
+                .max((c as f64 - a.cos()).abs());
+        }
+        assert!(worst < 2e-6, "worst sin/cos (cycles) error {worst}");
+        assert!(sin_cos_cycles(f32::NAN).0.is_nan());
     }
 
     #[test]

@@ -65,21 +65,23 @@ impl Oscillators {
 
     /// Phase rates (cycles/s) at frequency `frequency_hz` towards `offsets`.
     pub fn rates(&self, frequency_hz: f32, offsets_cycles: &[f32; LEG_COUNT]) -> [f32; LEG_COUNT] {
-        let mut rate = [frequency_hz; LEG_COUNT];
+        // With ψ_i = φ_i + o_i the coupling error is ψ_j - ψ_i, and
+        // Σ_j sin(2π(ψ_j - ψ_i)) = cos 2πψ_i · Σ sin 2πψ_j - sin 2πψ_i · Σ cos 2πψ_j
+        // (the j = i term is zero): six sine/cosine pairs instead of thirty.
+        let mut sc = [(0.0f32, 0.0f32); LEG_COUNT];
+        let (mut sum_s, mut sum_c) = (0.0f32, 0.0f32);
+        for ((v, p), o) in sc
+            .iter_mut()
+            .zip(self.phase.iter())
+            .zip(offsets_cycles.iter())
+        {
+            *v = math::sin_cos_cycles(p + o);
+            sum_s += v.0;
+            sum_c += v.1;
+        }
         let k = self.coupling_hz / (LEG_COUNT as f32 - 1.0);
         let bound = self.max_correction * frequency_hz;
-        for (i, r) in rate.iter_mut().enumerate() {
-            let mut sum = 0.0;
-            for j in 0..LEG_COUNT {
-                if i != j {
-                    let err =
-                        self.phase[j] - self.phase[i] - (offsets_cycles[i] - offsets_cycles[j]);
-                    sum += math::sin(math::TAU * err);
-                }
-            }
-            *r += (k * sum).clamp(-bound, bound);
-        }
-        rate
+        sc.map(|(s, c)| frequency_hz + (k * (c * sum_s - s * sum_c)).clamp(-bound, bound))
     }
 
     /// Advances all phases by `rates · dt_s`; returns which legs wrapped
