@@ -13,7 +13,8 @@ fn temp(name: &str) -> std::path::PathBuf {
 fn logged_walk(path: &std::path::Path, seconds: f64) -> Walker {
     let mut w = Walker::hexapod(Gait::tripod()).unwrap();
     w.attach_log(McapLog::create(path, 30.0).unwrap());
-    w.run(BodyCommand::new(0.15, 0.0, 0.1).unwrap(), seconds).unwrap();
+    w.run(BodyCommand::new(0.15, 0.0, 0.1).unwrap(), seconds)
+        .unwrap();
     w
 }
 
@@ -31,18 +32,28 @@ fn same_run_gives_byte_identical_mcap() {
 fn log_of_a_failed_run_is_readable_with_every_topic() {
     let path = temp("failed.mcap");
     let mut w = logged_walk(&path, 1.5);
-    let nan = BodyCommand { vx_m_s: f32::NAN, vy_m_s: 0.0, yaw_rate_rad_s: 0.0 };
+    let nan = BodyCommand {
+        vx_m_s: f32::NAN,
+        vy_m_s: 0.0,
+        yaw_rate_rad_s: 0.0,
+    };
     assert!(w.tick(nan).is_err());
     w.finish_log().unwrap();
     let bytes = std::fs::read(&path).unwrap();
-    let summary = mcap::Summary::read(&bytes).unwrap().expect("summary written");
+    let summary = mcap::Summary::read(&bytes)
+        .unwrap()
+        .expect("summary written");
     let mut topics: Vec<(String, String)> = summary
         .channels
         .values()
         .map(|c| (c.topic.clone(), c.schema.as_ref().unwrap().name.clone()))
         .collect();
     topics.sort();
-    let mut expected: Vec<(String, String)> = TOPICS.iter().zip(SCHEMAS).map(|(t, s)| (t.to_string(), s.to_string())).collect();
+    let mut expected: Vec<(String, String)> = TOPICS
+        .iter()
+        .zip(SCHEMAS)
+        .map(|(t, s)| (t.to_string(), s.to_string()))
+        .collect();
     expected.sort();
     assert_eq!(topics, expected);
     let mut tf = 0;
