@@ -15,6 +15,7 @@ import argparse
 import csv
 import json
 import math
+import os
 import pathlib
 import subprocess
 import tempfile
@@ -119,17 +120,7 @@ def best(runs):
     return max(ok, key=lambda r: r["dt"]) if ok else None
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--walk-bin", required=True)
-    args = ap.parse_args()
-    with tempfile.TemporaryDirectory() as tmp:
-        path = pathlib.Path(tmp) / "targets.csv"
-        subprocess.run([args.walk_bin, "--seconds", str(SECONDS), "--export-targets", str(path),
-                        "--json"], check=True, capture_output=True)
-        names, t, targets = load_targets(path)
-    rapier = [ours(args.walk_bin, dt) for dt in DTS]
-    mj = [mujoco_walk(names, t, targets, dt, 0.12) for dt in DTS]
+def report(rapier, mj):
     print(f"{'dt':>8} | {'rapier us/step':>14} {'speed':>7} {'RTF':>7} {'fell':>5} | "
           f"{'mujoco us/step':>14} {'speed':>7} {'RTF':>7} {'fell':>5}")
     for a, b in zip(rapier, mj):
@@ -145,6 +136,23 @@ def main():
               f"RTF ratio MuJoCo/rapier {rb['rtf'] / ra['rtf']:.2f}")
     else:
         print(f"no stable dt found: rapier {ra}, MuJoCo {rb}")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--walk-bin", required=True)
+    args = ap.parse_args()
+    walk_bin = str(pathlib.Path(args.walk_bin).resolve())
+    with tempfile.TemporaryDirectory() as tmp:
+        # MuJoCo writes MUJOCO_LOG.TXT into the working directory on a divergence.
+        os.chdir(tmp)
+        path = pathlib.Path(tmp) / "targets.csv"
+        subprocess.run([walk_bin, "--seconds", str(SECONDS), "--export-targets", str(path), "--json"],
+                       check=True, capture_output=True)
+        names, t, targets = load_targets(path)
+        rapier = [ours(walk_bin, dt) for dt in DTS]
+        mj = [mujoco_walk(names, t, targets, dt, 0.12) for dt in DTS]
+    report(rapier, mj)
 
 
 if __name__ == "__main__":
