@@ -207,8 +207,15 @@ impl PyWalker {
     }
     /// Ticks with commands (N, 3), GIL released; returns a dict of arrays: time_s (N,),
     /// position_m (N, 3), roll_pitch_yaw_rad (N, 3), joint_angles_rad (N, 6, 3),
-    /// contacts (N, 6), phase (N, 6), stance (N, 6), limb_state (N, 6).
-    fn run<'py>(&mut self, py: Python<'py>, commands: F64Arg<'py>) -> PyResult<Bound<'py, PyDict>> {
+    /// contacts (N, 6), phase (N, 6), stance (N, 6), limb_state (N, 6). With `record=False`
+    /// only the ticks run and the dict is empty.
+    #[pyo3(signature = (commands, *, record = true))]
+    fn run<'py>(
+        &mut self,
+        py: Python<'py>,
+        commands: F64Arg<'py>,
+        record: bool,
+    ) -> PyResult<Bound<'py, PyDict>> {
         let (c, shape) = arrays::floats(&commands, "commands", &[None, Some(3)])?;
         let n = shape[0];
         let w = &mut self.inner;
@@ -228,6 +235,9 @@ impl PyWalker {
                     yaw_rate_rad_s: r[2] as f32,
                 };
                 let info = *w.tick(cmd).map_err(errors::sim)?;
+                if !record {
+                    continue;
+                }
                 let b = w.sim().body_state();
                 t.push(w.sim().time_s());
                 pos.extend(b.position_m);
@@ -242,6 +252,9 @@ impl PyWalker {
         })?;
         let (t, pos, rpy, q, contacts, phase, stance, limb) = rec;
         let d = PyDict::new(py);
+        if !record {
+            return Ok(d);
+        }
         d.set_item("time_s", out(py, &[n], t))?;
         d.set_item("position_m", out_f32(py, &[n, 3], pos))?;
         d.set_item("roll_pitch_yaw_rad", out_f32(py, &[n, 3], rpy))?;
