@@ -48,7 +48,11 @@ fn run(args: &Args) -> Result<(), SnnError> {
         neurons_per_stage: checked_count("--neurons", args.neurons)?,
         hold_s: args.seconds,
         solver: LstsqL2::new(args.reg),
-        codec: if args.cos_sin { Codec::CosSin } else { Codec::Linear1d },
+        codec: if args.cos_sin {
+            Codec::CosSin
+        } else {
+            Codec::Linear1d
+        },
         seed: args.seed,
         ..EscapeConfig::default()
     };
@@ -89,7 +93,10 @@ fn run(args: &Args) -> Result<(), SnnError> {
     } else {
         println!("strike_deg  target_deg  pivot_deg");
         for p in &eval.predictions {
-            println!("{:>10.1}  {:>10.1}  {:>9.2}", p.strike_deg, p.target_deg, p.pivot_deg);
+            println!(
+                "{:>10.1}  {:>10.1}  {:>9.2}",
+                p.strike_deg, p.target_deg, p.pivot_deg
+            );
         }
         println!(
             "MAE {:.3} deg (circular {:.3}, max {:.3}, per step {:.3}); turns away {:.1} %",
@@ -101,7 +108,10 @@ fn run(args: &Args) -> Result<(), SnnError> {
         );
         println!(
             "stage rates (Hz): GI {:.1}, AG {:.1}, VNC {:.1}, TG {:.1}",
-            eval.stage_rates_hz[0], eval.stage_rates_hz[1], eval.stage_rates_hz[2], eval.stage_rates_hz[3]
+            eval.stage_rates_hz[0],
+            eval.stage_rates_hz[1],
+            eval.stage_rates_hz[2],
+            eval.stage_rates_hz[3]
         );
         println!(
             "{} neurons, {:.1} s simulated: build {:.4} s, run {:.4} s wall ({:.0}x real time)",

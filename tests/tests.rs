@@ -1,3 +1,4 @@
 mod gait;
 mod qmaze;
+mod reflex;
 mod sim;
