@@ -47,7 +47,9 @@ def criterion_ns(root, name):
             est = json.load(f)
     except FileNotFoundError:
         sys.exit(f"missing {path}: run `cargo bench -p gait-core --bench gait` first")
-    return est["mean"]["point_estimate"]
+    # Criterion's headline figure is the slope of time against iterations
+    # (robust to per-sample overhead); fall back to the mean.
+    return (est.get("slope") or est["mean"])["point_estimate"]
 
 
 def main():

@@ -671,8 +671,18 @@ impl GaitEngine {
             if speed < 1e-6 {
                 continue;
             }
-            let (ux, uy) = (gv[0] / speed, gv[1] / speed);
             let (px, py) = (leg.foot_m[0] - n[0], leg.foot_m[1] - n[1]);
+            // Time to this leg's lift-off at its current phase rate
+            // (coupling may slow a leg down to find its offset).
+            // A margin of 1.5 covers the frequency falling meanwhile.
+            let t_left_s = 1.5 * (1.0 - phases[i]) / rates[i].max(1e-3) + 0.05;
+            // Common case, cheaply: even straight outward at full speed the
+            // foot lifts before the edge.
+            let reach_m = r - speed * t_left_s;
+            if leg.held_s <= 0.0 && reach_m > 0.0 && px * px + py * py < reach_m * reach_m {
+                continue;
+            }
+            let (ux, uy) = (gv[0] / speed, gv[1] / speed);
             let pu = px * ux + py * uy;
             let c = px * px + py * py - r * r;
             let room_m = if c >= 0.0 {
@@ -690,10 +700,6 @@ impl GaitEngine {
             let allowed = if leg.held_s > 0.0 {
                 brake
             } else {
-                // Time to this leg's lift-off at its current phase rate
-                // (coupling may slow a leg down to find its offset).
-                // A margin of 1.5 covers the frequency falling meanwhile.
-                let t_left_s = 1.5 * (1.0 - phases[i]) / rates[i].max(1e-3) + 0.05;
                 brake.max(room_m / t_left_s)
             };
             scale = scale.min(allowed / speed);

@@ -100,7 +100,8 @@ fn reduce(x: f32) -> (u32, f32) {
 #[inline]
 fn sin_poly(r: f32) -> f32 {
     let r2 = r * r;
-    r + r * r2 * (-1.0 / 6.0 + r2 * (1.0 / 120.0 + r2 * (-1.0 / 5040.0 + r2 * (1.0 / 362_880.0))))
+    // Taylor to r⁷: the next term, r⁹/9! at π/4, is 3e-7.
+    r + r * r2 * (-1.0 / 6.0 + r2 * (1.0 / 120.0 + r2 * (-1.0 / 5040.0)))
 }
 
 #[inline]

@@ -97,7 +97,12 @@ impl Oscillators {
             if !hold[i] {
                 let p = self.phase[i] + rates[i] * dt_s;
                 wrapped[i] = p >= 1.0;
-                self.phase[i] = math::wrap01(p);
+                // Phases only move forward and rarely wrap: skip the floor.
+                self.phase[i] = if wrapped[i] || p < 0.0 {
+                    math::wrap01(p)
+                } else {
+                    p
+                };
             }
         }
         wrapped
