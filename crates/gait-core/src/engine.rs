@@ -438,7 +438,10 @@ impl GaitEngine {
         let v = st.velocity;
 
         // Gait in effect.
-        let target = Self::mode_gait(&st.mode, Self::speed_fraction(cfg, &v));
+        let target = match st.mode {
+            GaitMode::Fixed(g) => g,
+            GaitMode::SpeedDriven => Self::mode_gait(&st.mode, Self::speed_fraction(cfg, &v)),
+        };
         let gait = match &st.transition {
             Some(t) => Gait::blend(&t.from, &target, t.progress),
             None => target,
@@ -453,15 +456,16 @@ impl GaitEngine {
 
         // Frequency: no stance stroke longer than max_stride_m.
         let mut ground_v = [[0.0f32; 2]; LEG_COUNT];
-        let mut fastest = 0.0f32;
+        let mut fastest2 = 0.0f32;
         for (gv, n) in ground_v.iter_mut().zip(self.neutral_m.iter()) {
             *gv = v.ground_velocity_at(*n);
-            fastest = fastest.max(math::hypot(gv[0], gv[1]));
+            fastest2 = fastest2.max(gv[0] * gv[0] + gv[1] * gv[1]);
         }
         let base_hz = match st.mode {
             GaitMode::Fixed(_) => cfg.min_frequency_hz,
             GaitMode::SpeedDriven => cfg.min_frequency_hz.max(swing_frac / cfg.swing_duration_s),
         };
+        let fastest = math::sqrt(fastest2);
         let wanted_hz = base_hz.max(fastest * duty / cfg.max_stride_m);
         let max_df = cfg.max_frequency_rate_hz_s * dt_s;
         let last_hz = self.output.frequency_hz;
