@@ -4,6 +4,6 @@
 //! that `examples/` and `tests/` at the repository root can use them together.
 
 pub use gait_core;
-pub use snn;
 pub use qmaze;
 pub use sim_rapier;
+pub use snn;
