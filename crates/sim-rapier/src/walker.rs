@@ -26,6 +26,14 @@ pub struct WalkerConfig {
     pub physics_steps_per_control: u32,
     /// Feed the sensed foot contacts back into gait-core.
     pub contact_feedback: bool,
+    /// Heading-hold gain (1/s): the commanded yaw rate is integrated into a reference
+    /// heading and `gain * (reference - measured heading)` is added to the yaw rate sent
+    /// to gait-core, so foot slip does not make the body turn slower than commanded or
+    /// drift while walking straight. 0 turns the loop off.
+    pub heading_hold_gain_per_s: f32,
+    /// Largest heading error the hold loop keeps (rad); beyond it the reference is
+    /// pulled along with the body, so a turn the robot cannot follow does not wind up.
+    pub heading_hold_max_error_rad: f32,
 }
 
 impl Default for WalkerConfig {
@@ -39,6 +47,8 @@ impl Default for WalkerConfig {
             engine,
             physics_steps_per_control: 2,
             contact_feedback: true,
+            heading_hold_gain_per_s: 1.5,
+            heading_hold_max_error_rad: 0.25,
         }
     }
 }
@@ -80,6 +90,8 @@ pub struct Walker {
     recorder: Recorder,
     last: TickInfo,
     log: Option<McapLog<File>>,
+    /// Reference heading of the heading-hold loop (rad, world yaw).
+    heading_ref_rad: f64,
 }
 
 impl std::fmt::Debug for Walker {
@@ -101,12 +113,28 @@ impl Walker {
                 why: "must be >= 1",
             });
         }
+        for (name, value) in [
+            ("heading_hold_gain_per_s", config.heading_hold_gain_per_s),
+            (
+                "heading_hold_max_error_rad",
+                config.heading_hold_max_error_rad,
+            ),
+        ] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(SimError::BadParameter {
+                    name,
+                    value: value as f64,
+                    why: "must be finite and >= 0",
+                });
+            }
+        }
         config.engine.geometry = gait_geometry(&desc)?;
         let engine = GaitEngine::new(config.engine).map_err(|e| SimError::Gait(e.to_string()))?;
         let out = *engine.output();
         let sim = Sim::new(desc, config.sim, out.joint_angles_rad)?;
         let control_dt = config.sim.dt_s as f64 * config.physics_steps_per_control as f64;
         let nominal = config.engine.stand_height_m + sim.description().legs[0].foot_radius_m;
+        let heading_ref_rad = sim.body_state().roll_pitch_yaw_rad[2] as f64;
         let recorder = Recorder::new(
             control_dt,
             nominal as f64,
@@ -125,6 +153,7 @@ impl Walker {
                 velocity: out.velocity,
             },
             log: None,
+            heading_ref_rad,
         })
     }
 
@@ -195,13 +224,14 @@ impl Walker {
                 });
             }
         }
+        let dt = self.control_dt_s();
+        let engine_command = self.heading_hold(command, dt as f64);
         let contacts = self.sim.foot_contacts().map(|c| c.in_contact);
         let inputs = if self.config.contact_feedback {
-            Inputs::with_contacts(command, contacts)
+            Inputs::with_contacts(engine_command, contacts)
         } else {
-            Inputs::open_loop(command)
+            Inputs::open_loop(engine_command)
         };
-        let dt = self.control_dt_s();
         let out = *self
             .engine
             .tick(dt, &inputs)
@@ -236,6 +266,27 @@ impl Walker {
             log.maybe_log(&self.sim, &self.last)?;
         }
         Ok(&self.last)
+    }
+
+    /// The command sent to gait-core: the user's, with the heading-hold correction added
+    /// to its yaw rate (kept within gait-core's yaw-rate limit: an internal controller
+    /// saturating, not a user command being clamped).
+    fn heading_hold(&mut self, command: BodyCommand, dt_s: f64) -> BodyCommand {
+        let gain = self.config.heading_hold_gain_per_s as f64;
+        if gain == 0.0 {
+            return command;
+        }
+        let yaw = self.sim.body_state().roll_pitch_yaw_rad[2] as f64;
+        self.heading_ref_rad += command.yaw_rate_rad_s as f64 * dt_s;
+        let max_err = self.config.heading_hold_max_error_rad as f64;
+        let err = crate::metrics::wrap_rad(self.heading_ref_rad - yaw).clamp(-max_err, max_err);
+        self.heading_ref_rad = yaw + err;
+        let limit = self.config.engine.limits.max_yaw_rate_rad_s as f64;
+        let yaw_rate = (command.yaw_rate_rad_s as f64 + gain * err).clamp(-limit, limit);
+        BodyCommand {
+            yaw_rate_rad_s: yaw_rate as f32,
+            ..command
+        }
     }
 
     /// Logs the run to an MCAP file from now on (walls and route set on the log first).

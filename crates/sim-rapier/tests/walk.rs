@@ -36,12 +36,17 @@ fn tripod_walks_fast_level_and_straight_with_nominal_duty_factor() {
 }
 
 #[test]
-fn tetrapod_and_wave_walk_without_falling() {
+fn tetrapod_and_wave_walk_straight_without_falling() {
     for gait in [Gait::tetrapod(), Gait::wave()] {
         let mut w = Walker::hexapod(gait).unwrap();
-        w.run(forward(), 6.0).unwrap();
+        w.run(forward(), 10.0).unwrap();
         let s = w.summary();
         assert_eq!(s.falls, 0);
+        assert!(
+            s.heading_change_deg.abs() < 5.0,
+            "{gait:?} drifted {} deg in 10 s",
+            s.heading_change_deg
+        );
         assert!(
             s.distance_m > 0.3,
             "{gait:?} walked only {} m",
@@ -77,10 +82,11 @@ fn yaw_rate_command_on_the_spot_is_met_within_20_percent() {
 
 #[test]
 fn turning_while_walking_follows_the_yaw_rate_command() {
-    // Measured: 0.23 rad/s for 0.3 commanded at 0.1 m/s (foot slip and gait-core's
-    // workspace governor); this guards the direction and the order of magnitude.
+    // Open loop the feet slip and the body turns about a fifth slower than commanded
+    // (0.23 rad/s for 0.3); the walker's heading hold closes that gap.
     let (measured, w) = measured_yaw_rate(BodyCommand::new(0.1, 0.0, 0.3).unwrap(), 4.0);
-    assert!(measured > 0.7 * 0.3 && measured < 1.2 * 0.3, "{measured}");
+    let rel = (measured - 0.3).abs() / 0.3;
+    assert!(rel < 0.2, "yaw rate {measured} vs 0.3");
     assert_eq!(w.summary().falls, 0);
 }
 
