@@ -347,11 +347,7 @@ impl Sim {
 
     fn configure_motors(&mut self) {
         let servo = self.config.servo;
-        let mb = self
-            .world
-            .multibody_joints
-            .get_multibody_mut(self.multibody)
-            .expect("robot multibody");
+        let mb = robot_mut(&mut self.world.multibody_joints, self.multibody);
         for leg in 0..6 {
             for role in 0..3 {
                 let g = &self.desc.legs[leg];
@@ -372,11 +368,7 @@ impl Sim {
 
     /// Sets the joint coordinates and lifts the base so the lowest foot clears the ground by 1 mm.
     fn place_standing(&mut self, angles: [[f32; 3]; 6]) {
-        let mb = self
-            .world
-            .multibody_joints
-            .get_multibody_mut(self.multibody)
-            .expect("robot multibody");
+        let mb = robot_mut(&mut self.world.multibody_joints, self.multibody);
         let mut disp = vec![0.0f32; mb.ndofs()];
         for leg in 0..6 {
             for role in 0..3 {
@@ -407,11 +399,7 @@ impl Sim {
             base_pose.rotation,
         );
         self.world.bodies[self.base].set_position(lifted, true);
-        let mb = self
-            .world
-            .multibody_joints
-            .get_multibody_mut(self.multibody)
-            .expect("robot multibody");
+        let mb = robot_mut(&mut self.world.multibody_joints, self.multibody);
         mb.forward_kinematics(&self.world.bodies, true);
         mb.update_rigid_bodies(&mut self.world.bodies, true);
     }
@@ -489,11 +477,7 @@ impl Sim {
     pub fn step(&mut self) -> Result<(), SimError> {
         let dt = self.config.dt_s;
         let servo = self.config.servo;
-        let mb = self
-            .world
-            .multibody_joints
-            .get_multibody_mut(self.multibody)
-            .expect("robot multibody");
+        let mb = robot_mut(&mut self.world.multibody_joints, self.multibody);
         for leg in 0..6 {
             for role in 0..3 {
                 let g = &self.desc.legs[leg];
@@ -614,11 +598,7 @@ impl Sim {
 
     /// Joint angles, radians, in the project's convention.
     pub fn joint_angles_rad(&self) -> [[f32; 3]; 6] {
-        let mb = self
-            .world
-            .multibody_joints
-            .get_multibody(self.multibody)
-            .expect("robot multibody");
+        let mb = robot(&self.world.multibody_joints, self.multibody);
         std::array::from_fn(|leg| {
             std::array::from_fn(|role| {
                 let link = mb.link(self.link_ids[leg][role]).expect("link");
@@ -629,11 +609,7 @@ impl Sim {
 
     /// Joint velocities, rad/s, in the project's convention.
     pub fn joint_velocities_rad_s(&self) -> [[f32; 3]; 6] {
-        let mb = self
-            .world
-            .multibody_joints
-            .get_multibody(self.multibody)
-            .expect("robot multibody");
+        let mb = robot(&self.world.multibody_joints, self.multibody);
         std::array::from_fn(|leg| {
             std::array::from_fn(|role| {
                 let link = mb.link(self.link_ids[leg][role]).expect("link");
@@ -701,4 +677,15 @@ fn check_angles(
         }
     }
     Ok(())
+}
+
+/// The robot's multibody. Built in `Sim::new` and never removed, so its absence is a
+/// bug, not bad input. Free functions so callers can borrow other fields alongside.
+fn robot_mut(joints: &mut MultibodyJointSet, index: MultibodyIndex) -> &mut Multibody {
+    joints.get_multibody_mut(index).expect("robot multibody")
+}
+
+/// Shared-borrow twin of [`robot_mut`].
+fn robot(joints: &MultibodyJointSet, index: MultibodyIndex) -> &Multibody {
+    joints.get_multibody(index).expect("robot multibody")
 }
