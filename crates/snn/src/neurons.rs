@@ -210,11 +210,22 @@ impl NeuronType {
 pub struct NeuronState {
     /// Membrane voltage (LIF) or accumulated charge (spiking ReLU).
     pub voltage: Vec<f64>,
-    /// LIF neurons whose next step is still (partly) refractory: index and
-    /// remaining refractory time in seconds. Every other neuron integrates a
-    /// full step next.
-    pub refractory: Vec<(u32, f64)>,
-    spare: Vec<(u32, f64)>,
+    /// LIF neurons whose next step is still (partly) refractory. Every other
+    /// neuron integrates a full step next.
+    refractory: Vec<Refractory>,
+    spare: Vec<Refractory>,
+    /// Threshold bits of the last step, one word per 64 neurons.
+    above: Vec<u64>,
+}
+
+/// A LIF neuron in its refractory period after a spike.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Refractory {
+    index: u32,
+    /// Fully refractory steps left before the partial one.
+    full_steps: u32,
+    /// Voltage factor `expm1(-delta / tau_rc)` of the partial step.
+    factor: f64,
 }
 
 impl NeuronState {
@@ -224,6 +235,34 @@ impl NeuronState {
             voltage,
             refractory: Vec::new(),
             spare: Vec::new(),
+            above: Vec::new(),
+        }
+    }
+
+    /// Neurons currently (partly) refractory.
+    pub fn n_refractory(&self) -> usize {
+        self.refractory.len()
+    }
+}
+
+/// Where a spike's refractory period ends, for spikes early or late in a step.
+#[derive(Debug, Clone, Copy)]
+struct RefractoryEnd {
+    /// Step after the spike that is partly refractory (0: none, the neuron
+    /// integrates fully from the next step).
+    partial_step: u32,
+    /// `expm1(a)` and `exp(a)`, `a = (tau_ref - partial_step dt) / tau_rc`.
+    expm1_a: f64,
+    exp_a: f64,
+}
+
+impl RefractoryEnd {
+    fn new(p: &LifParams, dt_s: f64, partial_step: f64) -> Self {
+        let a = (p.tau_ref_s - partial_step * dt_s) / p.tau_rc_s;
+        Self {
+            partial_step: partial_step as u32,
+            expm1_a: a.exp_m1(),
+            exp_a: a.exp(),
         }
     }
 }
@@ -235,26 +274,36 @@ pub(crate) struct Stepper {
     dt_s: f64,
     /// `expm1(-dt / tau_rc)`, the voltage factor of a full, non-refractory step.
     full_step_factor: f64,
-    /// Whether dt / tau_rc is small enough for the series in [`expm1_neg_small`]
-    /// and [`ln_1m_small`] to be exact to f64 precision.
-    small_step: bool,
-    /// Largest possible overshoot ratio `(v - 1) / (J - 1)`: `-expm1(-dt / tau_rc)`.
-    max_overshoot: f64,
+    /// Spikes with overshoot ratio `y = (v - 1) / (J - 1)` at least this
+    /// crossed early enough in the step to end their refractory period in
+    /// `early`, the others in `late` (one step later).
+    y_split: f64,
+    early: RefractoryEnd,
+    late: RefractoryEnd,
 }
 
 impl Stepper {
     pub(crate) fn new(kind: NeuronType, dt_s: f64) -> Self {
-        let ratio = match kind {
-            NeuronType::Lif(p) | NeuronType::LifRate(p) => dt_s / p.tau_rc_s,
-            _ => 0.0,
+        let p = match kind {
+            NeuronType::Lif(p) | NeuronType::LifRate(p) => p,
+            _ => LifParams::default(),
         };
-        let full_step_factor = (-ratio).exp_m1();
+        let full_step_factor = (-dt_s / p.tau_rc_s).exp_m1();
+        // tau_ref = (k0 + frac) dt. A spike at t_spike into the step ends its
+        // refractory period tau_ref + t_spike later, inside step k0 after it
+        // if t_spike <= (1 - frac) dt, else inside step k0 + 1.
+        let k0 = (p.tau_ref_s / dt_s).floor();
+        let early = RefractoryEnd::new(&p, dt_s, k0);
+        let late = RefractoryEnd::new(&p, dt_s, k0 + 1.0);
+        // t_spike = dt + tau_rc ln(1 - y), so the split in t_spike is one in y.
+        let frac_a = (p.tau_ref_s - k0 * dt_s) / p.tau_rc_s;
         Self {
             kind,
             dt_s,
             full_step_factor,
-            small_step: ratio <= SERIES_MAX_RATIO,
-            max_overshoot: -full_step_factor,
+            y_split: -(-frac_a).exp_m1(),
+            early,
+            late,
         }
     }
 
@@ -306,11 +355,21 @@ impl Stepper {
 
     /// Nengo's `LIF.step` (sub-step spike times, partial refractory periods).
     ///
-    /// Equal, neuron by neuron, to Nengo's vectorised update, but arranged
-    /// for speed: one straight pass integrates every neuron as if it were not
-    /// refractory, a pass over the short list of refractory neurons redoes
-    /// those (their voltage is 0 from the reset), and only the neurons that
-    /// crossed threshold get a spike time.
+    /// Equal, neuron by neuron and up to rounding, to Nengo's vectorised
+    /// update, but arranged for speed: one straight pass integrates every
+    /// neuron as if it were not refractory and notes which crossed threshold,
+    /// a pass over the short list of refractory neurons redoes those (their
+    /// voltage is 0 from the reset), and only the neurons that spiked get
+    /// refractory bookkeeping.
+    ///
+    /// Nengo computes the spike time `t_spike = dt + tau_rc ln(1 - y)` with
+    /// the overshoot ratio `y = (v - 1) / (J - 1)`, counts the refractory time
+    /// `tau_ref + t_spike` down by dt per step and integrates the step in
+    /// which it runs out for `delta = dt - remaining` with the factor
+    /// `expm1(-delta / tau_rc)`. Substituting `t_spike` makes that factor
+    /// `exp(a) (1 - y) - 1` with `a = (tau_ref - k dt) / tau_rc` for the
+    /// k-th step after the spike, so the logarithm and the exponential cancel
+    /// and a spike costs one division and one multiply-add.
     #[inline]
     fn step_lif(
         &self,
@@ -320,70 +379,77 @@ impl Stepper {
         state: &mut NeuronState,
         spiked: &mut Vec<u32>,
     ) -> usize {
-        let dt = self.dt_s;
-        let tau_rc = p.tau_rc_s;
         let min_v = p.min_voltage;
         let n = j.len();
         let f = self.full_step_factor;
         let v = &mut state.voltage[..n];
-        for (vi, &ji) in v.iter_mut().zip(j) {
-            let nv = *vi - (ji - *vi) * f;
-            *vi = if nv < min_v { min_v } else { nv };
+        let words = n.div_ceil(64);
+        state.above.resize(words, 0);
+        let above = &mut state.above[..words];
+        for ((vs, js), bits) in v.chunks_mut(64).zip(j.chunks(64)).zip(above.iter_mut()) {
+            let mut b = 0u64;
+            for (k, (vi, &ji)) in vs.iter_mut().zip(js).enumerate() {
+                let nv = *vi - (ji - *vi) * f;
+                let nv = if nv < min_v { min_v } else { nv };
+                *vi = nv;
+                b |= u64::from(nv > 1.0) << k;
+            }
+            *bits = b;
         }
         let spare = &mut state.spare;
         spare.clear();
-        for &(i, r) in &state.refractory {
-            let r = r - dt;
-            let delta = dt - r;
-            let factor = if delta >= dt {
-                f
-            } else if delta <= 0.0 {
-                0.0
-            } else if self.small_step {
-                expm1_neg_small(delta / tau_rc)
+        for r in &state.refractory {
+            let i = r.index as usize;
+            let (word, bit) = (i / 64, 1u64 << (i % 64));
+            if r.full_steps > 0 {
+                // Reset to 0 at the spike and held there.
+                v[i] = 0.0;
+                above[word] &= !bit;
+                spare.push(Refractory {
+                    full_steps: r.full_steps - 1,
+                    ..*r
+                });
             } else {
-                (-delta / tau_rc).exp_m1()
-            };
-            let ji = j[i as usize];
-            // The voltage was reset to 0 at the spike and held there since.
-            let nv = -ji * factor;
-            v[i as usize] = if nv < min_v { min_v } else { nv };
-            // Listed next step only if that step is still (partly) refractory:
-            // then this one was fully refractory and the voltage stays 0.
-            if r > dt {
-                spare.push((i, r));
+                let nv = -j[i] * r.factor;
+                let nv = if nv < min_v { min_v } else { nv };
+                v[i] = nv;
+                if nv > 1.0 {
+                    above[word] |= bit;
+                } else {
+                    above[word] &= !bit;
+                }
             }
         }
         std::mem::swap(&mut state.refractory, spare);
-        // Branch-free compaction of the neurons above threshold.
         spiked.clear();
-        spiked.resize(n + 1, 0);
-        let mut count = 0;
-        for (i, &vi) in v.iter().enumerate() {
-            spiked[count] = i as u32;
-            count += usize::from(vi > 1.0);
-        }
-        spiked.truncate(count);
         out[..n].fill(0.0);
-        let spike_out = p.amplitude / dt;
-        for &i in spiked.iter() {
-            let i = i as usize;
-            // Solve v(t) = 1 backwards for the time of the threshold crossing.
-            let y = (v[i] - 1.0) / (j[i] - 1.0);
-            let log = if self.small_step && y <= self.max_overshoot {
-                ln_1m_small(y)
-            } else {
-                (-y).ln_1p()
-            };
-            let t_spike = dt + tau_rc * log;
-            out[i] = spike_out;
-            v[i] = 0.0;
-            let r = p.tau_ref_s + t_spike;
-            if r > dt {
-                state.refractory.push((i as u32, r));
+        let spike_out = p.amplitude / self.dt_s;
+        for (w, &bits) in above.iter().enumerate() {
+            let mut bits = bits;
+            while bits != 0 {
+                let i = w * 64 + bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                spiked.push(i as u32);
+                // How far past threshold, relative to the distance the step could go.
+                let y = (v[i] - 1.0) / (j[i] - 1.0);
+                out[i] = spike_out;
+                v[i] = 0.0;
+                let end = if y >= self.y_split {
+                    &self.early
+                } else {
+                    &self.late
+                };
+                if end.partial_step > 0 {
+                    let factor = (end.expm1_a - y * end.exp_a).clamp(f, 0.0);
+                    state.refractory.push(Refractory {
+                        index: i as u32,
+                        full_steps: end.partial_step - 1,
+                        factor,
+                    });
+                }
             }
         }
-        count
+        spiked.len()
     }
 }
 
@@ -416,36 +482,6 @@ fn nengo_lif_reference(
     }
 }
 
-/// Largest dt / tau_rc for which the series below are used (Nengo's default is 0.05).
-const SERIES_MAX_RATIO: f64 = 0.1;
-
-/// `expm1(-x)` for `0 <= x <= 0.1`: Taylor series to x^10, whose truncation
-/// error (< x^11 / 11!) is below f64 rounding; far cheaper than libm's call.
-#[inline(always)]
-fn expm1_neg_small(x: f64) -> f64 {
-    let z = -x;
-    let mut acc = 1.0 / 3_628_800.0;
-    for k in [
-        362_880.0, 40_320.0, 5_040.0, 720.0, 120.0, 24.0, 6.0, 2.0, 1.0,
-    ] {
-        acc = acc * z + 1.0 / k;
-    }
-    acc * z
-}
-
-/// `ln(1 - y)` for `0 <= y <= 0.1`: `-2 atanh(y / (2 - y))`, with `z = y / (2 - y)`
-/// at most 0.053, so the odd series to z^15 is exact to f64 rounding.
-#[inline(always)]
-fn ln_1m_small(y: f64) -> f64 {
-    let z = y / (2.0 - y);
-    let z2 = z * z;
-    let mut acc = 1.0 / 15.0;
-    for k in [13.0, 11.0, 9.0, 7.0, 5.0, 3.0, 1.0] {
-        acc = acc * z2 + 1.0 / k;
-    }
-    -2.0 * z * acc
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -454,56 +490,78 @@ mod tests {
     fn fast_lif_equals_nengo_reference() {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let lif = |tau_rc_s, tau_ref_s, min_voltage| LifParams {
+            tau_rc_s,
+            tau_ref_s,
+            min_voltage,
+            amplitude: 1.0,
+        };
         for (p, dt) in [
             (LifParams::default(), 0.001),
-            (
-                LifParams {
-                    tau_ref_s: 0.0,
-                    min_voltage: -0.5,
-                    ..LifParams::default()
-                },
-                0.001,
-            ),
-            (
-                LifParams {
-                    tau_rc_s: 0.005,
-                    ..LifParams::default()
-                },
-                0.002,
-            ),
+            (lif(0.02, 0.0, -0.5), 0.001),
+            (lif(0.005, 0.002, 0.0), 0.002),
+            // Refractory periods that are not whole steps, shorter than a step,
+            // and a large dt / tau_rc.
+            (lif(0.02, 0.0025, 0.0), 0.001),
+            (lif(0.02, 0.0004, -1.0), 0.001),
+            (lif(0.01, 0.003, 0.0), 0.0007),
+            (lif(0.002, 0.001, 0.0), 0.001),
         ] {
-            let n = 64;
+            // More than one 64-neuron word, and a partial last word.
+            let n = 150;
             let stepper = Stepper::new(NeuronType::Lif(p), dt);
             let v0: Vec<f64> = (0..n).map(|_| rng.random::<f64>()).collect();
-            let mut fast = NeuronState::new(v0.clone());
+            // `free` runs on its own; `synced` restarts each step from Nengo's
+            // voltages, so it measures the rounding of a single step.
+            let mut free = NeuronState::new(v0.clone());
+            let mut synced = NeuronState::new(v0.clone());
             let (mut v, mut r) = (v0, vec![0.0; n]);
             let (mut out_fast, mut out_ref) = (vec![0.0; n], vec![0.0; n]);
             let mut spiked = Vec::new();
-            for _ in 0..2000 {
-                let j: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..30.0)).collect();
-                stepper.step(&j, &mut out_fast, &mut fast, &mut spiked);
+            let mut spikes = 0;
+            for step in 0..2000 {
+                // Random currents each step exercise every refractory case;
+                // held currents (every other block of 100 steps) regular
+                // firing, down to just above threshold.
+                let j: Vec<f64> = if step / 100 % 2 == 0 {
+                    (0..n).map(|_| rng.random_range(-2.0..30.0)).collect()
+                } else {
+                    (0..n).map(|i| 0.95 + 0.002 * (i * i) as f64).collect()
+                };
                 nengo_lif_reference(&p, dt, &j, &mut out_ref, &mut v, &mut r);
-                assert_eq!(out_fast, out_ref);
-                for (a, b) in fast.voltage.iter().zip(&v) {
-                    assert!((a - b).abs() < 1e-12, "v {a} vs {b}");
+                let fired: Vec<u32> = (0..n as u32)
+                    .filter(|&i| out_ref[i as usize] > 0.0)
+                    .collect();
+                spikes += fired.len();
+                stepper.step(&j, &mut out_fast, &mut synced, &mut spiked);
+                assert_eq!(out_fast, out_ref, "{p:?} dt {dt} step {step}");
+                assert_eq!(spiked, fired);
+                for ((a, b), ji) in synced.voltage.iter_mut().zip(&v).zip(&j) {
+                    // Nengo's refractory time cancels (dt + tau_rc ln(1 - y) is
+                    // small for an early spike), ours does not: a partial step's
+                    // -J factor differs by J times some ulps of dt / tau_rc
+                    // (and a spike in that step carries it into the next
+                    // factor), tens of ulps in all.
+                    let tol = 64.0 * f64::EPSILON * (dt / p.tau_rc_s * ji.abs() + b.abs().max(1.0));
+                    assert!(
+                        (*a - b).abs() <= tol,
+                        "{p:?} dt {dt} step {step}: v {a} vs {b}"
+                    );
+                    *a = *b;
+                }
+                // Rounding differences stay rounding: same spikes, close
+                // voltages over the whole run. (A spike turns an ulp of v into
+                // J_next / (J - 1) ulps, in both updates alike.)
+                stepper.step(&j, &mut out_fast, &mut free, &mut spiked);
+                assert_eq!(out_fast, out_ref, "free run: {p:?} dt {dt} step {step}");
+                for (a, b) in free.voltage.iter().zip(&v) {
+                    assert!(
+                        (a - b).abs() <= 1e-10,
+                        "free run: {p:?} dt {dt} step {step}: v {a} vs {b}"
+                    );
                 }
             }
-        }
-    }
-
-    #[test]
-    fn series_match_libm_to_rounding() {
-        for k in 0..=1000 {
-            let x = 0.1 * k as f64 / 1000.0;
-            let e = (-x).exp_m1();
-            assert!(
-                (expm1_neg_small(x) - e).abs()
-                    <= 4.0 * f64::EPSILON * e.abs().max(f64::MIN_POSITIVE)
-            );
-            let l = (-x).ln_1p();
-            assert!(
-                (ln_1m_small(x) - l).abs() <= 4.0 * f64::EPSILON * l.abs().max(f64::MIN_POSITIVE)
-            );
+            assert!(spikes > 10 * n, "{p:?}: only {spikes} spikes");
         }
     }
 
