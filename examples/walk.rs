@@ -3,16 +3,18 @@
 //! ```sh
 //! cargo run --release --example walk -- --gait tripod --seconds 10 --json
 //! cargo run --release --example walk -- --gait wave --yaw-rate 0.3 --mcap /tmp/walk.mcap
+//! cargo run --release --example walk -- --fast --json     # WalkerConfig::fast(): dt 1/60
 //! ```
 //!
 //! Prints the run's metrics (distance, speed, heading, height, roll/pitch, falls,
-//! measured duty factor per leg, stability margin) with `physics_steps`, `dt` and
-//! `wall_seconds` of the simulation loop.
+//! measured duty factor per leg, stability margin) with `physics_steps`, `dt`,
+//! `wall_seconds` and `cpu_seconds` (process CPU time) of the simulation loop.
 
 use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::Parser;
+use cpu_time::ProcessTime;
 use gait_core::{BodyCommand, GaitKind, GaitMode};
 use sim_rapier::{McapLog, RobotDescription, Walker, WalkerConfig};
 
@@ -32,15 +34,18 @@ struct Args {
     /// Yaw-rate command, rad/s (positive = counter-clockwise).
     #[arg(long, default_value_t = 0.0)]
     yaw_rate: f32,
-    /// Physics time step, seconds.
-    #[arg(long, default_value_t = 1.0 / 240.0)]
-    dt: f32,
-    /// Physics steps per control tick.
-    #[arg(long, default_value_t = 2)]
-    steps_per_control: u32,
-    /// Solver iterations per physics step.
-    #[arg(long, default_value_t = 2)]
-    solver_iterations: usize,
+    /// Start from `WalkerConfig::fast()` (dt 1/60, one solver iteration) instead of the default.
+    #[arg(long)]
+    fast: bool,
+    /// Physics time step, seconds (default: the configuration's).
+    #[arg(long)]
+    dt: Option<f32>,
+    /// Physics steps per control tick (default: the configuration's).
+    #[arg(long)]
+    steps_per_control: Option<u32>,
+    /// Solver iterations per physics step (default: the configuration's).
+    #[arg(long)]
+    solver_iterations: Option<usize>,
     /// A URDF other than assets/hexapod.urdf (joints named by the convention).
     #[arg(long)]
     urdf: Option<PathBuf>,
@@ -63,17 +68,28 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Some(p) => RobotDescription::from_urdf_file(p, Default::default())?,
         None => RobotDescription::hexapod()?,
     };
-    let mut config = WalkerConfig::default();
+    let mut config = if args.fast {
+        WalkerConfig::fast()
+    } else {
+        WalkerConfig::default()
+    };
     config.engine.mode = GaitMode::Fixed(kind.gait());
-    config.sim.dt_s = args.dt;
-    config.sim.solver_iterations = args.solver_iterations;
-    config.physics_steps_per_control = args.steps_per_control;
+    if let Some(dt) = args.dt {
+        config.sim.dt_s = dt;
+    }
+    if let Some(n) = args.solver_iterations {
+        config.sim.solver_iterations = n;
+    }
+    if let Some(n) = args.steps_per_control {
+        config.physics_steps_per_control = n;
+    }
     let mut walker = Walker::new(desc, config)?;
     if let Some(path) = &args.mcap {
         walker.attach_log(McapLog::create(path, 30.0)?);
     }
     let command = BodyCommand::new(args.vx, 0.0, args.yaw_rate)?;
     let start = Instant::now();
+    let cpu_start = ProcessTime::now();
     let result = if let Some(path) = &args.export_targets {
         let mut csv = String::from("t_s");
         for leg in ["lh", "rh", "lm", "rm", "lf", "rf"] {
@@ -103,17 +119,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         walker.run(command, args.seconds)
     };
     let wall_seconds = start.elapsed().as_secs_f64();
+    let cpu_seconds = cpu_start.elapsed().as_secs_f64();
     // Finish the log even if the run failed, so the file stays readable.
     walker.finish_log()?;
     result?;
     let mut summary = walker.summary();
     summary.wall_seconds = wall_seconds;
+    summary.cpu_seconds = cpu_seconds;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
         println!(
             "{} for {:.1} s: {:.3} m at {:.3} m/s ({:.2} body lengths/s), heading change {:.2} deg, \
-             height {:.4} m (nominal {:.4}), falls {}, duty factor {:?}, {} physics steps in {:.3} s ({:.0}x real time)",
+             height {:.4} m (nominal {:.4}), falls {}, duty factor {:?}, {} physics steps in {:.3} s wall, {:.3} s CPU ({:.0}x real time on one core)",
             kind.name(),
             summary.duration_s,
             summary.distance_m,
@@ -128,7 +146,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 .map(|d| (d * 100.0).round() / 100.0),
             summary.physics_steps,
             wall_seconds,
-            summary.duration_s / wall_seconds
+            cpu_seconds,
+            summary.duration_s / cpu_seconds
         );
     }
     Ok(())

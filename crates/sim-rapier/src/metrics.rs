@@ -63,6 +63,8 @@ pub struct Summary {
     pub control_dt: f64,
     /// Wall-clock seconds of the simulation loop (filled by the caller).
     pub wall_seconds: f64,
+    /// Process CPU seconds of the simulation loop (filled by the caller; 0 if not measured).
+    pub cpu_seconds: f64,
     /// Straight-line distance from start to end in the ground plane, metres.
     pub distance_m: f64,
     /// Length of the travelled path in the ground plane, metres.

@@ -42,8 +42,13 @@ impl Default for ServoParams {
 pub struct SimConfig {
     /// Physics time step, seconds.
     pub dt_s: f32,
-    /// Solver iterations per step.
+    /// Solver iterations per step (rapier's substeps: each one rebuilds the multibody
+    /// mass matrix, the dominant cost).
     pub solver_iterations: usize,
+    /// Typical size of the robot's parts, metres (rapier's `length_unit`): contacts are
+    /// predicted within 2 % of it. rapier's default, 1 m, suits metre-sized bodies and here
+    /// makes every link within 2 cm of the ground a speculative contact.
+    pub length_unit_m: f32,
     /// Servo parameters, the same for all 18 joints.
     pub servo: ServoParams,
     /// Coulomb friction coefficient of the ground (and walls).
@@ -61,6 +66,7 @@ impl Default for SimConfig {
         Self {
             dt_s: 1.0 / 240.0,
             solver_iterations: 2,
+            length_unit_m: 0.1,
             servo: ServoParams::default(),
             ground_friction: 1.0,
             robot_friction: 1.0,
@@ -71,13 +77,31 @@ impl Default for SimConfig {
 }
 
 impl SimConfig {
+    /// The throughput preset: dt 1/60 s with one solver iteration (one multibody mass
+    /// matrix per 1/60 s instead of eight), everything else as the default. Stable and
+    /// walking at the same speed, but coarser contact and servo dynamics: see
+    /// [`crate::WalkerConfig::fast`].
+    pub fn fast() -> Self {
+        Self {
+            dt_s: 1.0 / 60.0,
+            solver_iterations: 1,
+            ..Self::default()
+        }
+    }
+
     fn validate(&self) -> Result<(), SimError> {
-        let checks: [(&'static str, f32, bool, &'static str); 7] = [
+        let checks: [(&'static str, f32, bool, &'static str); 8] = [
             (
                 "dt_s",
                 self.dt_s,
                 self.dt_s > 0.0 && self.dt_s <= 0.05,
                 "must be in (0, 0.05] s",
+            ),
+            (
+                "length_unit_m",
+                self.length_unit_m,
+                self.length_unit_m > 0.0,
+                "must be > 0",
             ),
             (
                 "servo.stiffness_nm_per_rad",
@@ -177,6 +201,8 @@ pub struct Sim {
     base: RigidBodyHandle,
     /// `[leg][role]` multibody link ids (the multibody is the one containing `base`).
     link_ids: [[usize; 3]; 6],
+    /// `[leg][role]` URDF joint limits in rapier's joint coordinate, radians.
+    joint_limits: [[[f32; 2]; 3]; 6],
     multibody: MultibodyIndex,
     feet: [ColliderHandle; 6],
     robot_colliders: Vec<ColliderHandle>,
@@ -230,6 +256,7 @@ impl Sim {
         world.gravity = Vector::new(0.0, 0.0, -9.81);
         world.integration_parameters.dt = config.dt_s;
         world.integration_parameters.num_solver_iterations = config.solver_iterations;
+        world.integration_parameters.length_unit = config.length_unit_m;
 
         let ground = world.insert_body(RigidBodyBuilder::fixed());
         world.insert_collider(
@@ -329,6 +356,7 @@ impl Sim {
             config,
             base,
             link_ids,
+            joint_limits: [[[0.0; 2]; 3]; 6],
             multibody,
             feet,
             robot_colliders,
@@ -353,6 +381,9 @@ impl Sim {
                 let g = &self.desc.legs[leg];
                 let link = mb.link_mut(self.link_ids[leg][role]).expect("link");
                 let data = &mut link.joint.data;
+                self.joint_limits[leg][role] = data
+                    .limits(JointAxis::AngX)
+                    .map_or([f32::MIN, f32::MAX], |l| [l.min, l.max]);
                 data.set_motor_model(JointAxis::AngX, MotorModel::ForceBased);
                 data.set_motor_max_force(JointAxis::AngX, g.effort_nm[role] * servo.effort_scale);
                 let target = self.setpoints_rad[leg][role] * g.axis_sign[role];
@@ -490,7 +521,20 @@ impl Sim {
                     target
                 };
                 let link = mb.link_mut(self.link_ids[leg][role]).expect("link");
-                link.joint.data.set_motor_position(
+                // rapier builds a limit row (and an LU solve with the 24-DoF mass matrix)
+                // for every limited joint every step, though a row for a joint inside its
+                // range has zero impulse bounds and does nothing: enable the limit only
+                // while the joint is at or past it, which gives the same motion for
+                // about 6 % less time per step.
+                let [lo, hi] = self.joint_limits[leg][role];
+                let q = link.joint.coords()[3];
+                let data = &mut link.joint.data;
+                if q <= lo || q >= hi {
+                    data.limit_axes |= JointAxesMask::ANG_X;
+                } else {
+                    data.limit_axes &= !JointAxesMask::ANG_X;
+                }
+                data.set_motor_position(
                     JointAxis::AngX,
                     *sp * g.axis_sign[role],
                     servo.stiffness_nm_per_rad,

@@ -53,6 +53,21 @@ impl Default for WalkerConfig {
     }
 }
 
+impl WalkerConfig {
+    /// The throughput preset: [`SimConfig::fast`] physics (dt 1/60 s, one solver
+    /// iteration) with gait-core ticking every physics step (60 Hz control). About 4x
+    /// the default's throughput (over 100x real time on one core); what it costs in
+    /// accuracy is measured in the README (the measured stance grows by 0.05-0.08 of
+    /// the cycle and the body bobs about three times as much).
+    pub fn fast() -> Self {
+        Self {
+            sim: SimConfig::fast(),
+            physics_steps_per_control: 1,
+            ..Self::default()
+        }
+    }
+}
+
 /// What one control tick produced, for logging.
 #[derive(Debug, Clone, Copy)]
 pub struct TickInfo {
