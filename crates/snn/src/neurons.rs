@@ -3,6 +3,8 @@
 //! Currents are in Nengo's normalised units: a LIF neuron's threshold current
 //! is 1. Rates are in Hz, time in seconds.
 
+use wide::f64x4;
+
 use crate::error::{SnnError, finite, positive};
 
 /// A neuron model: spiking or rate, with its parameters.
@@ -210,19 +212,24 @@ impl NeuronType {
 pub struct NeuronState {
     /// Membrane voltage (LIF) or accumulated charge (spiking ReLU).
     pub voltage: Vec<f64>,
-    /// LIF neurons whose next step is still (partly) refractory. Every other
-    /// neuron integrates a full step next.
-    refractory: Vec<Refractory>,
-    spare: Vec<Refractory>,
+    /// LIF neurons whose next step is fully refractory. Every neuron in
+    /// neither list integrates a full step next.
+    held: Vec<Refractory>,
+    /// LIF neurons whose next step is partly refractory.
+    partial: Vec<Refractory>,
     /// Threshold bits of the last step, one word per 64 neurons.
     above: Vec<u64>,
+    /// Indices of the neurons that spiked in the last step, ascending.
+    spiked: Vec<u32>,
+    /// Currents for the models that need them all at once.
+    scratch: Vec<f64>,
 }
 
 /// A LIF neuron in its refractory period after a spike.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Refractory {
     index: u32,
-    /// Fully refractory steps left before the partial one.
+    /// Fully refractory steps left after the next one, before the partial one.
     full_steps: u32,
     /// Voltage factor `expm1(-delta / tau_rc)` of the partial step.
     factor: f64,
@@ -233,15 +240,23 @@ impl NeuronState {
     pub fn new(voltage: Vec<f64>) -> Self {
         Self {
             voltage,
-            refractory: Vec::new(),
-            spare: Vec::new(),
+            held: Vec::new(),
+            partial: Vec::new(),
             above: Vec::new(),
+            spiked: Vec::new(),
+            scratch: Vec::new(),
         }
     }
 
-    /// Neurons currently (partly) refractory.
+    /// Indices of the neurons that spiked in the last step, ascending (empty
+    /// for rate models).
+    pub fn spiked(&self) -> &[u32] {
+        &self.spiked
+    }
+
+    /// Neurons whose next step is (partly) refractory.
     pub fn n_refractory(&self) -> usize {
-        self.refractory.len()
+        self.held.len() + self.partial.len()
     }
 }
 
@@ -309,17 +324,41 @@ impl Stepper {
 
     /// Advances the population by one step with input currents `j`, writing
     /// outputs (spikes as amplitude/dt, or rates) to `out`. Returns how many
-    /// neurons spiked (0 for rate models); their indices go to `spiked`.
+    /// neurons spiked (0 for rate models); their indices are in
+    /// [`NeuronState::spiked`]. For LIF, `out` must be the buffer of the
+    /// previous step (or zeros): only the entries that spiked then are cleared.
     #[inline]
-    pub(crate) fn step(
+    pub(crate) fn step(&self, j: &[f64], out: &mut [f64], state: &mut NeuronState) -> usize {
+        match self.kind {
+            NeuronType::Lif(p) => self.step_lif(&p, &Given(j), out, state),
+            _ => self.step_other(j, out, state),
+        }
+    }
+
+    /// [`Stepper::step`] with the currents computed on the fly by `j`.
+    #[inline]
+    pub(crate) fn step_with<C: Currents>(
         &self,
-        j: &[f64],
+        j: &C,
         out: &mut [f64],
         state: &mut NeuronState,
-        spiked: &mut Vec<u32>,
     ) -> usize {
+        if let NeuronType::Lif(p) = self.kind {
+            return self.step_lif(&p, j, out, state);
+        }
+        let mut buf = std::mem::take(&mut state.scratch);
+        buf.resize(j.len(), 0.0);
+        j.fill(0, &mut buf);
+        let count = self.step_other(&buf, out, state);
+        state.scratch = buf;
+        count
+    }
+
+    /// The models other than LIF, on given currents.
+    fn step_other(&self, j: &[f64], out: &mut [f64], state: &mut NeuronState) -> usize {
+        state.spiked.clear();
         match self.kind {
-            NeuronType::Lif(p) => self.step_lif(&p, j, out, state, spiked),
+            NeuronType::Lif(_) => unreachable!("handled above"),
             NeuronType::LifRate(p) => {
                 for (o, &ji) in out.iter_mut().zip(j) {
                     *o = p.rate(ji);
@@ -345,10 +384,10 @@ impl Stepper {
                     *o = scale * n;
                     *v -= n;
                     if n > 0.0 {
-                        spiked.push(i as u32);
+                        state.spiked.push(i as u32);
                     }
                 }
-                spiked.len()
+                state.spiked.len()
             }
         }
     }
@@ -371,13 +410,12 @@ impl Stepper {
     /// k-th step after the spike, so the logarithm and the exponential cancel
     /// and a spike costs one division and one multiply-add.
     #[inline]
-    fn step_lif(
+    fn step_lif<C: Currents>(
         &self,
         p: &LifParams,
-        j: &[f64],
+        j: &C,
         out: &mut [f64],
         state: &mut NeuronState,
-        spiked: &mut Vec<u32>,
     ) -> usize {
         let min_v = p.min_voltage;
         let n = j.len();
@@ -386,43 +424,43 @@ impl Stepper {
         let words = n.div_ceil(64);
         state.above.resize(words, 0);
         let above = &mut state.above[..words];
-        for ((vs, js), bits) in v.chunks_mut(64).zip(j.chunks(64)).zip(above.iter_mut()) {
-            let mut b = 0u64;
-            for (k, (vi, &ji)) in vs.iter_mut().zip(js).enumerate() {
-                let nv = *vi - (ji - *vi) * f;
-                let nv = if nv < min_v { min_v } else { nv };
-                *vi = nv;
-                b |= u64::from(nv > 1.0) << k;
-            }
-            *bits = b;
+        for (w, (vs, bits)) in v.chunks_mut(64).zip(above.iter_mut()).enumerate() {
+            *bits = j.integrate(w * 64, vs, f, min_v);
         }
-        let spare = &mut state.spare;
-        spare.clear();
-        for r in &state.refractory {
+        // Partly refractory this step: integrate from the reset voltage 0 for
+        // the part of the step after the refractory period.
+        for r in state.partial.drain(..) {
             let i = r.index as usize;
-            let (word, bit) = (i / 64, 1u64 << (i % 64));
-            if r.full_steps > 0 {
-                // Reset to 0 at the spike and held there.
-                v[i] = 0.0;
-                above[word] &= !bit;
-                spare.push(Refractory {
-                    full_steps: r.full_steps - 1,
-                    ..*r
-                });
+            let nv = -j.at(i) * r.factor;
+            let nv = if nv < min_v { min_v } else { nv };
+            v[i] = nv;
+            let (word, bit) = (i / 64, i % 64);
+            above[word] = above[word] & !(1 << bit) | u64::from(nv > 1.0) << bit;
+        }
+        // Fully refractory this step: held at 0; the last such step hands the
+        // neuron to the partial list.
+        let mut kept = 0;
+        for k in 0..state.held.len() {
+            let r = state.held[k];
+            let i = r.index as usize;
+            v[i] = 0.0;
+            above[i / 64] &= !(1 << (i % 64));
+            if r.full_steps == 0 {
+                state.partial.push(r);
             } else {
-                let nv = -j[i] * r.factor;
-                let nv = if nv < min_v { min_v } else { nv };
-                v[i] = nv;
-                if nv > 1.0 {
-                    above[word] |= bit;
-                } else {
-                    above[word] &= !bit;
-                }
+                state.held[kept] = Refractory {
+                    full_steps: r.full_steps - 1,
+                    ..r
+                };
+                kept += 1;
             }
         }
-        std::mem::swap(&mut state.refractory, spare);
+        state.held.truncate(kept);
+        let spiked = &mut state.spiked;
+        for &i in spiked.iter() {
+            out[i as usize] = 0.0;
+        }
         spiked.clear();
-        out[..n].fill(0.0);
         let spike_out = p.amplitude / self.dt_s;
         for (w, &bits) in above.iter().enumerate() {
             let mut bits = bits;
@@ -431,7 +469,7 @@ impl Stepper {
                 bits &= bits - 1;
                 spiked.push(i as u32);
                 // How far past threshold, relative to the distance the step could go.
-                let y = (v[i] - 1.0) / (j[i] - 1.0);
+                let y = (v[i] - 1.0) / (j.at(i) - 1.0);
                 out[i] = spike_out;
                 v[i] = 0.0;
                 let end = if y >= self.y_split {
@@ -439,17 +477,234 @@ impl Stepper {
                 } else {
                     &self.late
                 };
-                if end.partial_step > 0 {
-                    let factor = (end.expm1_a - y * end.exp_a).clamp(f, 0.0);
-                    state.refractory.push(Refractory {
-                        index: i as u32,
-                        full_steps: end.partial_step - 1,
-                        factor,
-                    });
+                let r = Refractory {
+                    index: i as u32,
+                    full_steps: end.partial_step.saturating_sub(2),
+                    factor: (end.expm1_a - y * end.exp_a).clamp(f, 0.0),
+                };
+                match end.partial_step {
+                    0 => {}
+                    1 => state.partial.push(r),
+                    _ => state.held.push(r),
                 }
             }
         }
         spiked.len()
+    }
+}
+
+/// Input currents of a population, read where they are needed: the dense
+/// pass integrates them in one loop with the voltages; spikes and refractory
+/// neurons read single entries (the same arithmetic, so the same bits).
+pub(crate) trait Currents {
+    /// Number of neurons.
+    fn len(&self) -> usize;
+    /// The current of neuron `i`.
+    fn at(&self, i: usize) -> f64;
+    /// Writes the currents of neurons `start..start + out.len()` to `out`.
+    fn fill(&self, start: usize, out: &mut [f64]);
+    /// Integrates a full LIF step for neurons `start..start + v.len()` (at
+    /// most 64): `v -= (J - v) f`, floored at `min_v`. Returns the bits of
+    /// the neurons above threshold.
+    fn integrate(&self, start: usize, v: &mut [f64], f: f64, min_v: f64) -> u64;
+}
+
+/// The LIF constants of the dense pass, as vectors.
+#[derive(Clone, Copy)]
+struct Lanes {
+    f: f64x4,
+    min_v: f64x4,
+    one: f64x4,
+}
+
+impl Lanes {
+    #[inline(always)]
+    fn new(f: f64, min_v: f64) -> Self {
+        Self {
+            f: f64x4::splat(f),
+            min_v: f64x4::splat(min_v),
+            one: f64x4::splat(1.0),
+        }
+    }
+
+    /// One full LIF step of four neurons (`v -= (J - v) f`, floored at
+    /// `min_v`, as [`lif_one`] lane by lane); returns their threshold bits.
+    #[inline(always)]
+    fn step(&self, v: &mut [f64], j: f64x4) -> u64 {
+        let v4 = load4(v);
+        let t = v4 - (j - v4) * self.f;
+        let t = floor_at(t, self.min_v);
+        v.copy_from_slice(&t.to_array());
+        u64::from(t.simd_gt(self.one).to_bitmask())
+    }
+}
+
+/// `t < min ? min : t` per lane (NaN stays NaN, as in the scalar update).
+#[inline(always)]
+fn floor_at(t: f64x4, min: f64x4) -> f64x4 {
+    // MAXPD(min, t) returns t unless min > t: exactly the scalar rule.
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    return min.fast_max(t);
+    #[cfg(not(any(target_arch = "x86", target_arch = "x86_64")))]
+    return t.simd_lt(min).select(min, t);
+}
+
+/// Four consecutive values (the slice is at least 4 long).
+#[inline(always)]
+fn load4(s: &[f64]) -> f64x4 {
+    f64x4::new([s[0], s[1], s[2], s[3]])
+}
+
+/// One LIF step of one neuron and its threshold bit.
+#[inline(always)]
+fn lif_one(v: &mut f64, j: f64, f: f64, min_v: f64) -> u64 {
+    let nv = *v - (j - *v) * f;
+    let nv = if nv < min_v { min_v } else { nv };
+    *v = nv;
+    u64::from(nv > 1.0)
+}
+
+/// Currents given as a slice.
+pub(crate) struct Given<'a>(pub(crate) &'a [f64]);
+
+impl Currents for Given<'_> {
+    #[inline(always)]
+    fn len(&self) -> usize {
+        self.0.len()
+    }
+
+    #[inline(always)]
+    fn at(&self, i: usize) -> f64 {
+        self.0[i]
+    }
+
+    #[inline(always)]
+    fn fill(&self, start: usize, out: &mut [f64]) {
+        out.copy_from_slice(&self.0[start..start + out.len()]);
+    }
+
+    #[inline(always)]
+    fn integrate(&self, start: usize, v: &mut [f64], f: f64, min_v: f64) -> u64 {
+        let j = &self.0[start..start + v.len()];
+        let lanes = Lanes::new(f, min_v);
+        let mut bits = 0;
+        let mut quads = v.chunks_exact_mut(4);
+        let mut k = 0;
+        for (vq, jq) in (&mut quads).zip(j.chunks_exact(4)) {
+            bits |= lanes.step(vq, load4(jq)) << k;
+            k += 4;
+        }
+        for vi in quads.into_remainder() {
+            bits |= lif_one(vi, j[k], f, min_v) << k;
+            k += 1;
+        }
+        bits
+    }
+}
+
+/// Currents of a one-dimensional ensemble: `J = bias + e x`.
+pub(crate) struct Encoded1<'a> {
+    /// Biases.
+    pub(crate) bias: &'a [f64],
+    /// Gain-scaled encoders (one per neuron).
+    pub(crate) enc: &'a [f64],
+    /// The represented value.
+    pub(crate) x: f64,
+}
+
+impl Currents for Encoded1<'_> {
+    #[inline(always)]
+    fn len(&self) -> usize {
+        self.bias.len()
+    }
+
+    #[inline(always)]
+    fn at(&self, i: usize) -> f64 {
+        self.bias[i] + self.enc[i] * self.x
+    }
+
+    #[inline(always)]
+    fn fill(&self, start: usize, out: &mut [f64]) {
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = self.at(start + k);
+        }
+    }
+
+    #[inline(always)]
+    fn integrate(&self, start: usize, v: &mut [f64], f: f64, min_v: f64) -> u64 {
+        let end = start + v.len();
+        let (b, e, x) = (&self.bias[start..end], &self.enc[start..end], self.x);
+        let (lanes, x4) = (Lanes::new(f, min_v), f64x4::splat(x));
+        let mut bits = 0;
+        let mut quads = v.chunks_exact_mut(4);
+        let mut k = 0;
+        for ((vq, bq), eq) in (&mut quads).zip(b.chunks_exact(4)).zip(e.chunks_exact(4)) {
+            bits |= lanes.step(vq, load4(bq) + load4(eq) * x4) << k;
+            k += 4;
+        }
+        for vi in quads.into_remainder() {
+            bits |= lif_one(vi, b[k] + e[k] * x, f, min_v) << k;
+            k += 1;
+        }
+        bits
+    }
+}
+
+/// Currents of a two-dimensional ensemble: `J = bias + e0 x0 + e1 x1`.
+pub(crate) struct Encoded2<'a> {
+    /// Biases.
+    pub(crate) bias: &'a [f64],
+    /// Gain-scaled encoders along the first dimension.
+    pub(crate) enc0: &'a [f64],
+    /// Gain-scaled encoders along the second dimension.
+    pub(crate) enc1: &'a [f64],
+    /// The represented value.
+    pub(crate) x: [f64; 2],
+}
+
+impl Currents for Encoded2<'_> {
+    #[inline(always)]
+    fn len(&self) -> usize {
+        self.bias.len()
+    }
+
+    #[inline(always)]
+    fn at(&self, i: usize) -> f64 {
+        self.bias[i] + self.enc0[i] * self.x[0] + self.enc1[i] * self.x[1]
+    }
+
+    #[inline(always)]
+    fn fill(&self, start: usize, out: &mut [f64]) {
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = self.at(start + k);
+        }
+    }
+
+    #[inline(always)]
+    fn integrate(&self, start: usize, v: &mut [f64], f: f64, min_v: f64) -> u64 {
+        let end = start + v.len();
+        let b = &self.bias[start..end];
+        let (e0, e1) = (&self.enc0[start..end], &self.enc1[start..end]);
+        let [x0, x1] = self.x;
+        let lanes = Lanes::new(f, min_v);
+        let (x04, x14) = (f64x4::splat(x0), f64x4::splat(x1));
+        let mut bits = 0;
+        let mut quads = v.chunks_exact_mut(4);
+        let mut k = 0;
+        for (((vq, bq), e0q), e1q) in (&mut quads)
+            .zip(b.chunks_exact(4))
+            .zip(e0.chunks_exact(4))
+            .zip(e1.chunks_exact(4))
+        {
+            let j = load4(bq) + load4(e0q) * x04 + load4(e1q) * x14;
+            bits |= lanes.step(vq, j) << k;
+            k += 4;
+        }
+        for vi in quads.into_remainder() {
+            bits |= lif_one(vi, b[k] + e0[k] * x0 + e1[k] * x1, f, min_v) << k;
+            k += 1;
+        }
+        bits
     }
 }
 
@@ -517,7 +772,6 @@ mod tests {
             let mut synced = NeuronState::new(v0.clone());
             let (mut v, mut r) = (v0, vec![0.0; n]);
             let (mut out_fast, mut out_ref) = (vec![0.0; n], vec![0.0; n]);
-            let mut spiked = Vec::new();
             let mut spikes = 0;
             for step in 0..2000 {
                 // Random currents each step exercise every refractory case;
@@ -533,9 +787,9 @@ mod tests {
                     .filter(|&i| out_ref[i as usize] > 0.0)
                     .collect();
                 spikes += fired.len();
-                stepper.step(&j, &mut out_fast, &mut synced, &mut spiked);
+                stepper.step(&j, &mut out_fast, &mut synced);
                 assert_eq!(out_fast, out_ref, "{p:?} dt {dt} step {step}");
-                assert_eq!(spiked, fired);
+                assert_eq!(synced.spiked(), fired);
                 for ((a, b), ji) in synced.voltage.iter_mut().zip(&v).zip(&j) {
                     // Nengo's refractory time cancels (dt + tau_rc ln(1 - y) is
                     // small for an early spike), ours does not: a partial step's
@@ -552,7 +806,7 @@ mod tests {
                 // Rounding differences stay rounding: same spikes, close
                 // voltages over the whole run. (A spike turns an ulp of v into
                 // J_next / (J - 1) ulps, in both updates alike.)
-                stepper.step(&j, &mut out_fast, &mut free, &mut spiked);
+                stepper.step(&j, &mut out_fast, &mut free);
                 assert_eq!(out_fast, out_ref, "free run: {p:?} dt {dt} step {step}");
                 for (a, b) in free.voltage.iter().zip(&v) {
                     assert!(
@@ -578,7 +832,7 @@ mod tests {
         let mut state = NeuronState::new(vec![0.0]);
         let mut out = [0.0];
         let spikes: usize = (0..1000)
-            .map(|_| stepper.step(&[2.0], &mut out, &mut state, &mut Vec::new()))
+            .map(|_| stepper.step(&[2.0], &mut out, &mut state))
             .sum();
         assert_eq!(spikes, 63);
     }
@@ -592,7 +846,7 @@ mod tests {
             let mut state = NeuronState::new(vec![0.0]);
             let mut out = [0.0];
             let spikes: usize = (0..10_000)
-                .map(|_| stepper.step(&[j], &mut out, &mut state, &mut Vec::new()))
+                .map(|_| stepper.step(&[j], &mut out, &mut state))
                 .sum();
             let rate = lif.rate(j);
             // Sub-step spike timing keeps the count within one spike of 10 s of rate.

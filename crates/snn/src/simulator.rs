@@ -12,7 +12,7 @@ use crate::network::{
     ConnFn, ConnectionId, Decoders, Encoders, EnsembleId, Network, NodeFn, NodeId, NodeKind, Obj,
     ProbeId, ProbeTarget, Transform,
 };
-use crate::neurons::{NeuronState, NeuronType, Stepper};
+use crate::neurons::{Encoded1, Encoded2, NeuronState, NeuronType, Stepper};
 use crate::solver::LstsqL2;
 use crate::synapse::{Discrete, FilterState, Hold};
 
@@ -57,6 +57,8 @@ pub struct BuiltEnsemble {
     pub eval_points: Vec<f64>,
     /// `gain / radius * encoder`, row-major `n x d`: input current per unit input.
     pub scaled_encoders: Vec<f64>,
+    /// `scaled_encoders` column-major (`d` rows of `n`), for the step loop.
+    encoder_columns: Vec<f64>,
     seed: u64,
 }
 
@@ -497,7 +499,6 @@ impl Model {
             neurons,
             obj_in,
             obj_out,
-            spiked: vec![Vec::with_capacity(max_n); self.ensembles.len()],
             currents: vec![0.0; max_n],
             conn_buf,
             conn_u,
@@ -551,16 +552,40 @@ impl Model {
                 Obj::Ensemble(e) => {
                     let ens = &self.ensembles[e.0];
                     let n = ens.n_neurons;
-                    let j = &mut state.currents[..n];
-                    ens.currents(&state.obj_in[oi], j);
-                    let spiked = &mut state.spiked[e.0];
-                    spiked.clear();
-                    let count = self.steppers[e.0].step(
-                        j,
+                    let (x, out, neurons) = (
+                        &state.obj_in[oi],
                         &mut state.obj_out[oi],
                         &mut state.neurons[e.0],
-                        spiked,
                     );
+                    let stepper = &self.steppers[e.0];
+                    let bias = &ens.bias[..n];
+                    // Low dimensions: currents computed inside the neuron update.
+                    let count = match ens.dimensions {
+                        1 => stepper.step_with(
+                            &Encoded1 {
+                                bias,
+                                enc: &ens.scaled_encoders,
+                                x: x[0],
+                            },
+                            out,
+                            neurons,
+                        ),
+                        2 => stepper.step_with(
+                            &Encoded2 {
+                                bias,
+                                enc0: &ens.encoder_columns[..n],
+                                enc1: &ens.encoder_columns[n..],
+                                x: [x[0], x[1]],
+                            },
+                            out,
+                            neurons,
+                        ),
+                        _ => {
+                            let j = &mut state.currents[..n];
+                            ens.currents(x, j);
+                            stepper.step(j, out, neurons)
+                        }
+                    };
                     state.spike_counts[e.0] += count as u64;
                 }
             }
@@ -598,18 +623,44 @@ impl Model {
         match (&c.weights, c.pre) {
             (Weights::FromEnsemble { neuron_major }, Obj::Ensemble(e)) => {
                 let d = c.d_out;
-                u.fill(0.0);
                 let a = &state.obj_out[pre_index];
                 if self.ensembles[e.0].neuron_type.is_spiking() {
-                    // Only spiking neurons contribute: add their weight blocks.
-                    for &i in &state.spiked[e.0] {
-                        let i = i as usize;
-                        let s = a[i];
-                        for (uk, w) in u.iter_mut().zip(&neuron_major[i * d..(i + 1) * d]) {
-                            *uk += w * s;
+                    // Only spiking neurons contribute: add their weight blocks,
+                    // in index order (the sums are those of the dense product).
+                    let spiked = state.neurons[e.0].spiked();
+                    match d {
+                        1 => {
+                            let mut acc = 0.0;
+                            for &i in spiked {
+                                let i = i as usize;
+                                acc += neuron_major[i] * a[i];
+                            }
+                            u[0] = acc;
+                        }
+                        2 => {
+                            let (mut acc0, mut acc1) = (0.0, 0.0);
+                            for &i in spiked {
+                                let i = i as usize;
+                                let (w, s) = (&neuron_major[2 * i..2 * i + 2], a[i]);
+                                acc0 += w[0] * s;
+                                acc1 += w[1] * s;
+                            }
+                            u[0] = acc0;
+                            u[1] = acc1;
+                        }
+                        _ => {
+                            u.fill(0.0);
+                            for &i in spiked {
+                                let i = i as usize;
+                                let s = a[i];
+                                for (uk, w) in u.iter_mut().zip(&neuron_major[i * d..(i + 1) * d]) {
+                                    *uk += w * s;
+                                }
+                            }
                         }
                     }
                 } else {
+                    u.fill(0.0);
                     for (i, &s) in a.iter().enumerate() {
                         if s != 0.0 {
                             for (uk, w) in u.iter_mut().zip(&neuron_major[i * d..(i + 1) * d]) {
@@ -753,10 +804,13 @@ fn build_ensemble(
         gain.push(g);
         bias.push(b);
     }
-    let scaled_encoders = encoders
+    let scaled_encoders: Vec<f64> = encoders
         .chunks(d)
         .zip(&gain)
         .flat_map(|(row, g)| row.iter().map(move |e| e * g / spec.radius))
+        .collect();
+    let encoder_columns = (0..d)
+        .flat_map(|k| scaled_encoders.iter().skip(k).step_by(d).copied())
         .collect();
     Ok(BuiltEnsemble {
         n_neurons: n,
@@ -770,6 +824,7 @@ fn build_ensemble(
         intercepts,
         eval_points,
         scaled_encoders,
+        encoder_columns,
         seed,
     })
 }
@@ -803,7 +858,6 @@ pub struct SimState {
     neurons: Vec<NeuronState>,
     obj_in: Vec<Vec<f64>>,
     obj_out: Vec<Vec<f64>>,
-    spiked: Vec<Vec<u32>>,
     currents: Vec<f64>,
     conn_buf: Vec<Vec<f64>>,
     conn_u: Vec<Vec<f64>>,
