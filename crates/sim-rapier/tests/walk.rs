@@ -1,7 +1,7 @@
 //! Closed-loop walking in physics: the checks with physical tolerances.
 
-use gait_core::{BodyCommand, Gait};
-use sim_rapier::{SimError, Walker};
+use gait_core::{BodyCommand, Gait, GaitMode};
+use sim_rapier::{RobotDescription, SimError, Walker, WalkerConfig};
 
 /// The default walking command of the examples and tests: 0.15 m/s forward.
 fn forward() -> BodyCommand {
@@ -33,6 +33,31 @@ fn tripod_walks_fast_level_and_straight_with_nominal_duty_factor() {
         "drifted {} deg",
         s.heading_change_deg
     );
+}
+
+#[test]
+fn fast_preset_walks_like_the_default_with_a_longer_measured_stance() {
+    let mut config = WalkerConfig::fast();
+    config.engine.mode = GaitMode::Fixed(Gait::tripod());
+    let mut w = Walker::new(RobotDescription::hexapod().unwrap(), config).unwrap();
+    w.run(forward(), 10.0).unwrap();
+    let s = w.summary();
+    assert_eq!(s.physics_steps, 600);
+    assert!(s.mean_speed_body_lengths_s >= 0.5, "{s:?}");
+    assert_eq!(s.falls, 0);
+    let h = s.nominal_height_m;
+    assert!(
+        s.height_range_m[0] > 0.85 * h && s.height_range_m[1] < 1.15 * h,
+        "{:?} vs {h}",
+        s.height_range_m
+    );
+    assert!(s.heading_change_deg.abs() < 5.0, "{}", s.heading_change_deg);
+    // The price of dt 1/60 (README): coarser servo and contact dynamics keep the feet
+    // loaded longer, so the measured stance exceeds the nominal 0.5 by up to about 0.1
+    // (the default configuration stays within the 0.05).
+    for (leg, d) in s.duty_factor_measured.iter().enumerate() {
+        assert!((d - 0.5).abs() < 0.12, "leg {leg} duty factor {d}");
+    }
 }
 
 #[test]
