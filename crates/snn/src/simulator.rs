@@ -141,7 +141,7 @@ impl BuiltEnsemble {
             }
             targets.extend_from_slice(&buf);
         }
-        let x = solver.solve(&a, self.n_neurons, &targets, d_out)?;
+        let x = solver.solve_owned(a, self.n_neurons, &targets, d_out)?;
         // Row-major n x d_out.
         Ok(x.transpose().as_slice().to_vec())
     }

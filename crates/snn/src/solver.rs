@@ -1,6 +1,6 @@
 //! Decoder solvers: Nengo's `LstsqL2` (regularised least squares).
 
-use nalgebra::{DMatrix, linalg::Cholesky};
+use nalgebra::{DMatrix, DMatrixView, linalg::Cholesky};
 use rayon::prelude::*;
 
 use crate::error::{SnnError, finite};
@@ -23,31 +23,53 @@ impl Default for LstsqL2 {
 /// Block size of the Gram product and the Cholesky factorisation.
 const BLOCK: usize = 256;
 
-/// `at * at^T` for `at` of `n x m`, computing only the blocks on and below
-/// the diagonal (in parallel for large `n`) and mirroring them.
-fn gram(at: &DMatrix<f64>) -> DMatrix<f64> {
-    let n = at.nrows();
-    if n <= 2 * BLOCK {
-        return at * at.transpose();
-    }
-    let starts: Vec<usize> = (0..n).step_by(BLOCK).collect();
-    // Block column j: rows j.. of the lower triangle.
-    let cols: Vec<(usize, DMatrix<f64>)> = starts
-        .par_iter()
-        .map(|&j| {
-            let w = BLOCK.min(n - j);
-            let lower = at.rows(j, n - j);
-            let right = at.rows(j, w).transpose();
-            (j, lower * right)
-        })
-        .collect();
+/// The lower triangle (and diagonal) of `at * at^T` for `at` of `n x m`: a
+/// symmetric rank-m update computed block column by block column (in
+/// parallel for large `n`), about half the work of the full product. The
+/// strict upper triangle is left zero: the Cholesky factorisations below
+/// read only the lower one.
+fn gram_lower(at: &DMatrix<f64>) -> DMatrix<f64> {
+    let (n, m) = at.shape();
+    // at^T as a strided view of the same storage: no transposed copy.
+    let a = DMatrixView::from_slice_with_strides(at.as_slice(), m, n, n, 1);
     let mut g = DMatrix::zeros(n, n);
-    for (j, block) in cols {
-        let w = block.ncols();
-        g.view_mut((j, j), (n - j, w)).copy_from(&block);
-        g.view_mut((j, j), (w, n - j)).copy_from(&block.transpose());
+    // Narrow block columns for small problems (less wasted upper triangle),
+    // cache-sized ones for large problems.
+    let width = if n <= 2 * BLOCK { 32 } else { BLOCK };
+    let starts: Vec<usize> = (0..n).step_by(width).collect();
+    let block = |j: usize| {
+        let w = width.min(n - j);
+        at.rows(j, n - j) * a.columns(j, w)
+    };
+    if n <= 2 * BLOCK {
+        for &j in &starts {
+            let w = width.min(n - j);
+            g.view_mut((j, j), (n - j, w))
+                .gemm(1.0, &at.rows(j, n - j), &a.columns(j, w), 0.0);
+        }
+    } else {
+        let cols: Vec<(usize, DMatrix<f64>)> = starts.par_iter().map(|&j| (j, block(j))).collect();
+        for (j, b) in cols {
+            let w = b.ncols();
+            g.view_mut((j, j), (n - j, w)).copy_from(&b);
+        }
     }
     g
+}
+
+/// The largest entry, at least 0 (NaN entries are skipped, as by `f64::max`).
+/// Four running maxima instead of one serial chain: max is exact, so the
+/// result is the same.
+fn max_entry(values: &[f64]) -> f64 {
+    let mut acc = [0.0_f64; 4];
+    let mut quads = values.chunks_exact(4);
+    for q in &mut quads {
+        for (a, &v) in acc.iter_mut().zip(q) {
+            *a = if v > *a { v } else { *a };
+        }
+    }
+    let tail = quads.remainder().iter().copied();
+    acc.into_iter().chain(tail).fold(0.0, f64::max)
 }
 
 /// Right-looking blocked Cholesky: diagonal blocks by nalgebra, panels by
@@ -122,6 +144,17 @@ impl LstsqL2 {
         targets: &[f64],
         d: usize,
     ) -> Result<DMatrix<f64>, SnnError> {
+        self.solve_owned(activities.to_vec(), n, targets, d)
+    }
+
+    /// [`LstsqL2::solve`] taking the activities by value (no copy).
+    pub fn solve_owned(
+        &self,
+        activities: Vec<f64>,
+        n: usize,
+        targets: &[f64],
+        d: usize,
+    ) -> Result<DMatrix<f64>, SnnError> {
         self.validate()?;
         if n == 0 || !activities.len().is_multiple_of(n) {
             return Err(SnnError::DimensionMismatch {
@@ -138,12 +171,12 @@ impl LstsqL2 {
                 got: targets.len(),
             });
         }
-        let max_a = activities.iter().copied().fold(0.0_f64, f64::max);
+        let max_a = max_entry(&activities);
         let sigma = self.reg * max_a;
         // Column-major n x m: column k is the activities at eval point k.
-        let at = DMatrix::from_column_slice(n, m, activities);
+        let at = DMatrix::from_vec(n, m, activities);
         let y = DMatrix::from_row_slice(m, d, targets);
-        let mut gram = gram(&at);
+        let mut gram = gram_lower(&at);
         let rhs = &at * &y;
         let lambda = m as f64 * sigma * sigma;
         for i in 0..n {
