@@ -114,13 +114,17 @@ bench-snn:
 py-mcap-test: .venv-mcap-test/.installed
 	.venv-mcap-test/bin/python -m pytest tests/python/test_mcap.py -q -p no:cacheprovider
 
-.venv-bench-sim/.installed:
+## MuJoCo beside rapier on the same URDF and the same closed loop: gait-core (the
+## pyhexapod wheel, built into the bench venv) drives MuJoCo with its measured contacts.
+.venv-bench-sim/.installed-closed-loop:
 	$(PYTHON) -m venv .venv-bench-sim
-	.venv-bench-sim/bin/python -m pip install -q mujoco numpy
+	.venv-bench-sim/bin/python -m pip install -q --upgrade pip
+	.venv-bench-sim/bin/python -m pip install -q mujoco==4.0.1 numpy==2.4.6 gymnasium==1.4.0 maturin==1.16.0
 	touch $@
 
-bench-sim: .venv-bench-sim/.installed
+bench-sim: .venv-bench-sim/.installed-closed-loop
 	$(CARGO) build --release --example walk
+	PATH="$(abspath .venv-bench-sim)/bin:$$PATH" .venv-bench-sim/bin/python -m pip install -q --no-build-isolation --force-reinstall --no-deps ./crates/pyhexapod
 	.venv-bench-sim/bin/python benches/peers/mujoco_sim.py --walk-bin $${CARGO_TARGET_DIR:-target}/release/examples/walk
 
 soak:

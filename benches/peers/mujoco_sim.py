@@ -1,18 +1,23 @@
-"""Peer benchmark: our rapier3d hexapod beside MuJoCo on the same URDF and gait.
+"""Peer benchmark: our rapier3d hexapod beside MuJoCo, the same robot and the same closed loop.
 
-Run by `make bench-sim` (its own venv with `pip install mujoco`). Both engines
-load assets/hexapod.urdf (free base, position servos with kp 150 N m/rad, kv 2.25,
-torque cap 1.5 N m from the URDF effort, a floor with friction 1). The gait is the
-same: our gait engine's joint targets at the control rate, exported to CSV by the
-walk example and replayed open loop in MuJoCo (rapier runs its own closed loop).
+Run by `make bench-sim` (its own venv with pinned mujoco and numpy, and the pyhexapod
+wheel built from this repository). Both engines load assets/hexapod.urdf (free base,
+position servos with kp 150 N m/rad, kv 2.25, the URDF effort as torque cap, setpoints
+slewed at the URDF velocity limit, a floor with friction 1) and walk the same way:
+gait-core's engine (through pyhexapod for MuJoCo) ticks at 120 Hz with the foot contacts
+the physics measured (normal force > 1 N) fed back every tick, and the same heading hold
+(gain 1.5/s, at most 0.25 rad of error kept) turns the heading error into a yaw-rate
+correction. The walk: tripod, 0.15 m/s forward, 10 s.
 
-Prints (1) microseconds per physics step at dt 1/240, (2) real-time factor of each
-engine at the largest dt whose 10 s walk is stable (no fall, finite state) and whose
-speed is within 5 % of the same engine's dt 1/1000 run, and the ratios.
+Prints, per dt, each engine's CPU time per physics step (MuJoCo: physics alone, i.e. the
+mj_step calls, and in total with the Python controller), speed, measured duty factor and
+whether it fell; then (1) the per-step ratio at dt 1/240 and (2) the real-time factor of
+each engine at the largest dt whose walk is stable (no fall, finite state) with a speed
+within 5 % of the same engine's dt 1/1000 run, and their ratio. CPU time, not wall time,
+so that other load on the machine matters less.
 """
 
 import argparse
-import csv
 import json
 import math
 import os
@@ -20,44 +25,86 @@ import pathlib
 import subprocess
 import tempfile
 import time
+import xml.etree.ElementTree as ET
 
 import mujoco
 import numpy as np
+import pyhexapod as hx
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 URDF = REPO / "assets" / "hexapod.urdf"
-KP, KV, EFFORT = 150.0, 2.25, 1.5
+LEGS = ["lh", "rh", "lm", "rm", "lf", "rf"]
+ROLES = ["coxa", "femur", "tibia"]
+JOINTS = [f"{leg}_{role}_joint" for leg in LEGS for role in ROLES]
+KP, KV = 150.0, 2.25
 SECONDS = 10.0
 CONTROL_HZ = 120.0
+COMMAND = (0.15, 0.0, 0.0)
+# The walker's defaults (sim_rapier::WalkerConfig): speed limit, heading hold, contact threshold.
+MAX_SPEED_M_S = 0.25
+HEADING_GAIN_PER_S, HEADING_MAX_ERROR_RAD, MAX_YAW_RATE_RAD_S = 1.5, 0.25, 0.6
+CONTACT_THRESHOLD_N = 1.0
+STAND_HEIGHT_M = 0.09
+SETTLE_S = 1.0
 DTS = [1 / 1000, 1 / 480, 1 / 240, 1 / 120, 1 / 60]
 
 
-def ours(walk_bin, dt, extra=()):
-    steps_per_control = max(1, round(1.0 / (CONTROL_HZ * dt)))
+def steps_per_control(dt):
+    return max(1, round(1.0 / (CONTROL_HZ * dt)))
+
+
+# ---------------------------------------------------------------- rapier (our walk example)
+
+
+def ours(walk_bin, dt):
     out = subprocess.run(
-        [walk_bin, "--gait", "tripod", "--seconds", str(SECONDS), "--json", "--dt", repr(dt),
-         "--steps-per-control", str(steps_per_control), *extra],
+        [walk_bin, "--gait", "tripod", "--seconds", str(SECONDS), "--json", "--vx", str(COMMAND[0]),
+         "--dt", repr(dt), "--steps-per-control", str(steps_per_control(dt)), "--solver-iterations", "1"],
         check=True, capture_output=True, text=True,
     ).stdout
     s = json.loads(out)
+    cpu = s["cpu_seconds"]
     return {
         "dt": dt, "speed_m_s": s["mean_speed_m_s"], "fell": s["falls"] > 0,
-        "us_per_step": 1e6 * s["wall_seconds"] / s["physics_steps"],
-        "rtf": s["duration_s"] / s["wall_seconds"],
+        "us_per_step": 1e6 * cpu / s["physics_steps"], "us_per_step_total": 1e6 * cpu / s["physics_steps"],
+        "rtf": s["duration_s"] / cpu, "duty": s["duty_factor_measured"],
     }
 
 
-def load_targets(path):
-    with open(path) as f:
-        rows = list(csv.reader(f))
-    names = rows[0][1:]
-    data = np.array([[float(v) for v in r] for r in rows[1:]])
-    return names, data[:, 0], data[:, 1:]
+# ---------------------------------------------------------------- MuJoCo with gait-core in the loop
 
 
-def build_model(joint_names, dt):
+def urdf_legs():
+    """Leg geometry, effort and velocity limits read from the URDF, as sim-rapier reads them."""
+    root = ET.parse(URDF).getroot()
+    joints = {j.get("name"): j for j in root.findall("joint")}
+    links = {link.get("name"): link for link in root.findall("link")}
+
+    def xyz(el, tag="origin"):
+        return [float(v) for v in el.find(tag).get("xyz").split()]
+
+    legs, effort, velocity = [], [], []
+    for leg in LEGS:
+        coxa, femur, tibia = (joints[f"{leg}_{r}_joint"] for r in ROLES)
+        yaw = float(coxa.find("origin").get("rpy").split()[2])
+        foot = next(c for c in links[tibia.find("child").get("link")].findall("collision")
+                    if c.find("geometry/sphere") is not None)
+        segments = [xyz(femur)[0], xyz(tibia)[0], xyz(foot)[0]]
+        limits = [[float(j.find("limit").get("lower")), float(j.find("limit").get("upper"))]
+                  for j in (coxa, femur, tibia)]
+        legs.append(hx.LegGeometry(xyz(coxa), yaw, segments, limits))
+        effort += [float(j.find("limit").get("effort")) for j in (coxa, femur, tibia)]
+        velocity += [float(j.find("limit").get("velocity")) for j in (coxa, femur, tibia)]
+    return hx.RobotGeometry(legs), np.array(effort), np.array(velocity)
+
+
+def build_model(dt, effort):
     spec = mujoco.MjSpec.from_file(str(URDF))
     spec.option.timestep = dt
+    # The servo's kv is a stiff damper on light links: explicit (MuJoCo's default Euler
+    # integrator) it is unstable above dt ~ 2 I / kv = 0.3 ms; implicitfast integrates
+    # actuator damping implicitly, as rapier integrates its motors.
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     # Stiff, non-slipping contacts like rapier's (MuJoCo's defaults are soft: the
     # body sinks about 8 mm and the feet slide): elliptic cones, high impratio,
     # the stiffest reference time MuJoCo allows at this dt.
@@ -72,45 +119,109 @@ def build_model(joint_names, dt):
             # Robot geoms touch the floor only (rapier disables self-contacts too).
             g.contype, g.conaffinity, g.friction = 2, 1, [1.0, 0.005, 0.0001]
             g.solref, g.solimp = solref, solimp
-    spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[20, 20, 0.1],
+    spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[20, 20, 0.1],
                             contype=1, conaffinity=2, friction=[1.0, 0.005, 0.0001],
                             solref=solref, solimp=solimp)
-    for name in joint_names:
+    for name, cap in zip(JOINTS, effort):
         act = spec.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
         act.set_to_position(kp=KP, kv=KV)
         act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
-        act.forcerange = [-EFFORT, EFFORT]
+        act.forcerange = [-cap, cap]
     return spec.compile()
 
 
-def mujoco_walk(joint_names, t, targets, dt, height_m):
-    model = build_model(joint_names, dt)
+def yaw_of(qw, qx, qy, qz):
+    return math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+
+
+def wrap(a):
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def mujoco_walk(dt):
+    geometry, effort, velocity = urdf_legs()
+    model = build_model(dt, effort)
     data = mujoco.MjData(model)
-    qadr = [model.jnt_qposadr[model.joint(n).id] for n in joint_names]
-    data.qpos[2] = height_m
-    data.qpos[qadr] = targets[0]
+    engine = hx.GaitEngine("tripod", geometry=geometry, stand_height_m=STAND_HEIGHT_M,
+                           max_speed_m_s=MAX_SPEED_M_S)
+    qadr = np.array([model.jnt_qposadr[model.joint(n).id] for n in JOINTS])
+    setpoint = engine.joint_angles_rad.ravel().copy()
+    data.qpos[2] = 0.2
+    data.qpos[qadr] = setpoint
     mujoco.mj_forward(model, data)
-    # Lower the body until the lowest foot sphere touches the floor.
-    feet = [g for g in range(model.ngeom) if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_SPHERE]
-    low = min(data.geom_xpos[g][2] - model.geom_size[g][0] for g in feet)
+    floor = model.geom("floor").id
+    foot_of_geom = {}
+    for g in range(model.ngeom):
+        if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_SPHERE:
+            body = model.body(model.geom_bodyid[g]).name
+            foot_of_geom[g] = LEGS.index(body.split("_")[0])
+    assert sorted(foot_of_geom.values()) == list(range(6)), foot_of_geom
+    # Lower the body until the lowest foot sphere is 1 mm above the floor (as ours starts).
+    low = min(data.geom_xpos[g][2] - model.geom_size[g][0] for g in foot_of_geom)
     data.qpos[2] -= low - 0.001
-    n = int(round(SECONDS / dt))
+    mujoco.mj_forward(model, data)
+    nominal_height = STAND_HEIGHT_M + model.geom_size[next(iter(foot_of_geom))][0]
+
+    spc = steps_per_control(dt)
+    control_dt = spc * dt
+    ticks = round(SECONDS / control_dt)
+    max_step = velocity * dt
     start_xy = data.qpos[:2].copy()
+    heading_ref = yaw_of(*data.qpos[3:7])
+    force = np.zeros(6)
+    contacts = np.zeros(6, dtype=bool)
+    in_contact_ticks = np.zeros(6)
+    counted_ticks = 0
     fell = False
-    t0 = time.perf_counter()
-    for k in range(n):
-        i = min(int(k * dt * CONTROL_HZ), len(targets) - 1)
-        data.ctrl[:] = targets[i]
-        mujoco.mj_step(model, data)
-        if data.qpos[2] < 0.05:
+    physics_ns = 0
+    cpu0 = time.process_time_ns()
+    for tick in range(ticks):
+        # Heading hold, as sim_rapier::Walker::heading_hold.
+        yaw = yaw_of(*data.qpos[3:7])
+        heading_ref += COMMAND[2] * control_dt
+        err = max(-HEADING_MAX_ERROR_RAD, min(HEADING_MAX_ERROR_RAD, wrap(heading_ref - yaw)))
+        heading_ref = yaw + err
+        yaw_rate = max(-MAX_YAW_RATE_RAD_S, min(MAX_YAW_RATE_RAD_S, COMMAND[2] + HEADING_GAIN_PER_S * err))
+        engine.tick(control_dt, [COMMAND[0], COMMAND[1], yaw_rate], contacts)
+        target = engine.joint_angles_rad.ravel()
+        for _ in range(spc):
+            # The servo setpoint slews at the URDF velocity limit, as sim-rapier's.
+            setpoint += np.clip(target - setpoint, -max_step, max_step)
+            data.ctrl[:] = setpoint
+            t0 = time.process_time_ns()
+            mujoco.mj_step(model, data)
+            physics_ns += time.process_time_ns() - t0
+        # Foot contacts of the last physics step (normal force on each foot sphere).
+        force[:] = 0.0
+        f6 = np.zeros(6)
+        for i in range(data.ncon):
+            c = data.contact[i]
+            g = c.geom1 if c.geom2 == floor else c.geom2 if c.geom1 == floor else -1
+            if g in foot_of_geom:
+                mujoco.mj_contactForce(model, data, i, f6)
+                force[foot_of_geom[g]] += f6[0]
+        contacts = force > CONTACT_THRESHOLD_N
+        if (tick + 1) * control_dt >= SETTLE_S:
+            in_contact_ticks += contacts
+            counted_ticks += 1
+        qw, qx, qy, qz = data.qpos[3:7]
+        tilt = math.acos(max(-1.0, min(1.0, 1.0 - 2.0 * (qx * qx + qy * qy))))
+        if data.qpos[2] < 0.5 * nominal_height or tilt > 0.7:
             fell = True
-    wall = time.perf_counter() - t0
+    total_ns = time.process_time_ns() - cpu0
     # MuJoCo resets a diverged simulation and only warns: count that as a failure.
     if not np.all(np.isfinite(data.qpos)) or data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
         fell = True
+    n = ticks * spc
     dist = float(np.linalg.norm(data.qpos[:2] - start_xy))
-    return {"dt": dt, "speed_m_s": dist / SECONDS, "fell": fell,
-            "us_per_step": 1e6 * wall / n, "rtf": SECONDS / wall}
+    return {"dt": dt, "speed_m_s": dist / (ticks * control_dt), "fell": fell,
+            "us_per_step": 1e-3 * physics_ns / n, "us_per_step_total": 1e-3 * total_ns / n,
+            "rtf": ticks * control_dt / (1e-9 * physics_ns),
+            "rtf_total": ticks * control_dt / (1e-9 * total_ns),
+            "duty": list(in_contact_ticks / max(counted_ticks, 1))}
+
+
+# ---------------------------------------------------------------- report
 
 
 def best(runs):
@@ -120,20 +231,28 @@ def best(runs):
     return max(ok, key=lambda r: r["dt"]) if ok else None
 
 
+def duty(r):
+    return f"{min(r['duty']):.2f}-{max(r['duty']):.2f}"
+
+
 def report(rapier, mj):
-    print(f"{'dt':>8} | {'rapier us/step':>14} {'speed':>7} {'RTF':>7} {'fell':>5} | "
-          f"{'mujoco us/step':>14} {'speed':>7} {'RTF':>7} {'fell':>5}")
+    print(f"{'dt':>7} | {'rapier us/step':>14} {'speed':>6} {'RTF':>5} {'duty':>9} {'fell':>5} | "
+          f"{'MuJoCo us/step':>14} {'+ctrl':>6} {'speed':>6} {'RTF':>5} {'duty':>9} {'fell':>5}")
     for a, b in zip(rapier, mj):
-        print(f"1/{round(1 / a['dt']):<6} | {a['us_per_step']:14.1f} {a['speed_m_s']:7.3f} {a['rtf']:7.0f} "
-              f"{str(a['fell']):>5} | {b['us_per_step']:14.1f} {b['speed_m_s']:7.3f} {b['rtf']:7.0f} {str(b['fell']):>5}")
+        print(f"1/{round(1 / a['dt']):<5} | {a['us_per_step']:14.1f} {a['speed_m_s']:6.3f} {a['rtf']:5.0f} "
+              f"{duty(a):>9} {str(a['fell']):>5} | {b['us_per_step']:14.1f} {b['us_per_step_total']:6.1f} "
+              f"{b['speed_m_s']:6.3f} {b['rtf']:5.0f} {duty(b):>9} {str(b['fell']):>5}")
     a240 = rapier[DTS.index(1 / 240)]["us_per_step"]
-    b240 = mj[DTS.index(1 / 240)]["us_per_step"]
-    print(f"\nper step at dt 1/240: rapier {a240:.1f} us, MuJoCo {b240:.1f} us, ratio {a240 / b240:.1f}x")
+    b240 = mj[DTS.index(1 / 240)]
+    print(f"\nper step at dt 1/240 (one solver iteration): rapier {a240:.1f} us, MuJoCo {b240['us_per_step']:.1f} us "
+          f"physics ({b240['us_per_step_total']:.1f} us with the Python controller): "
+          f"MuJoCo {a240 / b240['us_per_step']:.1f}x faster per step")
     ra, rb = best(rapier), best(mj)
     if ra and rb:
         print(f"largest stable dt (speed within 5 % of dt 1/1000): rapier 1/{round(1 / ra['dt'])} "
-              f"({ra['rtf']:.0f}x real time), MuJoCo 1/{round(1 / rb['dt'])} ({rb['rtf']:.0f}x real time); "
-              f"RTF ratio MuJoCo/rapier {rb['rtf'] / ra['rtf']:.2f}")
+              f"({ra['rtf']:.0f}x real time), MuJoCo 1/{round(1 / rb['dt'])} ({rb['rtf']:.0f}x physics only, "
+              f"{rb['rtf_total']:.0f}x with the controller); real-time factor rapier/MuJoCo "
+              f"{ra['rtf'] / rb['rtf']:.2f} (physics only), {ra['rtf'] / rb['rtf_total']:.2f} (total)")
     else:
         print(f"no stable dt found: rapier {ra}, MuJoCo {rb}")
 
@@ -141,18 +260,19 @@ def report(rapier, mj):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--walk-bin", required=True)
+    ap.add_argument("--json", help="also write the runs here")
     args = ap.parse_args()
     walk_bin = str(pathlib.Path(args.walk_bin).resolve())
+    print(f"load average {os.getloadavg()[0]:.2f} (machine with {os.cpu_count()} cores), "
+          f"MuJoCo {mujoco.__version__}")
     with tempfile.TemporaryDirectory() as tmp:
         # MuJoCo writes MUJOCO_LOG.TXT into the working directory on a divergence.
         os.chdir(tmp)
-        path = pathlib.Path(tmp) / "targets.csv"
-        subprocess.run([walk_bin, "--seconds", str(SECONDS), "--export-targets", str(path), "--json"],
-                       check=True, capture_output=True)
-        names, t, targets = load_targets(path)
         rapier = [ours(walk_bin, dt) for dt in DTS]
-        mj = [mujoco_walk(names, t, targets, dt, 0.12) for dt in DTS]
+        mj = [mujoco_walk(dt) for dt in DTS]
     report(rapier, mj)
+    if args.json:
+        pathlib.Path(args.json).write_text(json.dumps({"rapier": rapier, "mujoco": mj}, indent=1))
 
 
 if __name__ == "__main__":

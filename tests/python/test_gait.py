@@ -110,6 +110,19 @@ def test_engine_walks_a_tripod():
     assert engine.limb_state.min() >= 1 and engine.limb_state.max() <= 4
 
 
+def test_engine_speed_limit_is_configurable():
+    # gait-core's default limit (0.12 m/s) refuses the simulated walker's 0.15 m/s command;
+    # the walker's own limit (0.25 m/s) is available to Python controllers too.
+    with pytest.raises(hx.GaitError):
+        hx.GaitEngine("tripod").tick(0.01, [0.15, 0.0, 0.0])
+    engine = hx.GaitEngine("tripod", max_speed_m_s=0.25)
+    engine.run(0.01, np.tile([0.15, 0.0, 0.0], (200, 1)))
+    assert engine.velocity[0] == pytest.approx(0.15, abs=1e-5)
+    for bad in (np.nan, 0.0, -1.0):
+        with pytest.raises(ValueError):
+            hx.GaitEngine(max_speed_m_s=bad)
+
+
 def test_engine_gait_switch_keeps_support():
     engine = hx.GaitEngine()
     engine.run(0.01, np.tile([0.05, 0.0, 0.0], (100, 1)))

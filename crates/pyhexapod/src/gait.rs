@@ -450,6 +450,7 @@ pub fn engine_config(
     gait: Option<&Bound<'_, PyAny>>,
     geometry: Option<PyRobotGeometry>,
     stand_height_m: Option<f64>,
+    max_speed_m_s: Option<f64>,
 ) -> PyResult<EngineConfig> {
     let mut config = EngineConfig::default();
     if let Some(g) = gait {
@@ -473,21 +474,27 @@ pub fn engine_config(
     if let Some(h) = stand_height_m {
         config.stand_height_m = arrays::finite("stand_height_m", h)? as f32;
     }
+    if let Some(v) = max_speed_m_s {
+        config.limits.max_speed_m_s = arrays::finite("max_speed_m_s", v)? as f32;
+    }
     config.validate().map_err(errors::gait)?;
     Ok(config)
 }
 
 #[pymethods]
 impl PyGaitEngine {
-    /// gait: a Gait, "tripod" / "tetrapod" / "wave", or "speed" for the speed-driven continuum.
+    /// gait: a Gait, "tripod" / "tetrapod" / "wave", or "speed" for the speed-driven continuum;
+    /// max_speed_m_s: the command limit (gait-core's default is conservative; the simulated
+    /// robot's walker uses 0.25).
     #[new]
-    #[pyo3(signature = (gait = None, *, geometry = None, stand_height_m = None))]
+    #[pyo3(signature = (gait = None, *, geometry = None, stand_height_m = None, max_speed_m_s = None))]
     fn new(
         gait: Option<&Bound<'_, PyAny>>,
         geometry: Option<PyRobotGeometry>,
         stand_height_m: Option<f64>,
+        max_speed_m_s: Option<f64>,
     ) -> PyResult<Self> {
-        let config = engine_config(gait, geometry, stand_height_m)?;
+        let config = engine_config(gait, geometry, stand_height_m, max_speed_m_s)?;
         Engine::new(config)
             .map(|inner| Self { inner })
             .map_err(errors::gait)

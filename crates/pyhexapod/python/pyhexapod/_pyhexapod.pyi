@@ -124,7 +124,12 @@ class RobotGeometry:
 @final
 class GaitEngine:
     def __new__(
-        cls, gait: Union[Gait, str, None] = None, *, geometry: Optional[RobotGeometry] = None, stand_height_m: Optional[float] = None
+        cls,
+        gait: Union[Gait, str, None] = None,
+        *,
+        geometry: Optional[RobotGeometry] = None,
+        stand_height_m: Optional[float] = None,
+        max_speed_m_s: Optional[float] = None,
     ) -> GaitEngine: ...
     def tick(self, dt_s: float, command: _FloatsLike, contacts: Optional[_BoolsLike] = None) -> None: ...
     def run(self, dt_s: float, commands: _FloatsLike) -> dict[str, Any]: ...
