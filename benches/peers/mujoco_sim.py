@@ -5,7 +5,9 @@ wheel built from this repository). Both engines load assets/hexapod.urdf (free b
 position servos with kp 150 N m/rad, kv 2.25, the URDF effort as torque cap, setpoints
 slewed at the URDF velocity limit, a floor with friction 1) and walk the same way:
 gait-core's engine (through pyhexapod for MuJoCo) ticks at 120 Hz with the foot contacts
-the physics measured (normal force > 1 N) fed back every tick, and the same heading hold
+the physics measured (normal force > 1 N; rapier: of the last physics step, MuJoCo: the
+mean over the control period, because its stiff contacts chatter from step to step) fed
+back every tick, and the same heading hold
 (gain 1.5/s, at most 0.25 rad of error kept) turns the heading error into a yaw-rate
 correction. The walk: tripod, 0.15 m/s forward, 10 s.
 
@@ -98,7 +100,7 @@ def urdf_legs():
     return hx.RobotGeometry(legs), np.array(effort), np.array(velocity)
 
 
-def build_model(dt, effort):
+def build_model(dt, effort, timeconst_steps):
     spec = mujoco.MjSpec.from_file(str(URDF))
     spec.option.timestep = dt
     # The servo's kv is a stiff damper on light links: explicit (MuJoCo's default Euler
@@ -107,10 +109,10 @@ def build_model(dt, effort):
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     # Stiff, non-slipping contacts like rapier's (MuJoCo's defaults are soft: the
     # body sinks about 8 mm and the feet slide): elliptic cones, high impratio,
-    # the stiffest reference time MuJoCo allows at this dt.
+    # the stiffest reference time MuJoCo allows at this dt (2 steps; --timeconst-steps).
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     spec.option.impratio = 10.0
-    solref = [max(0.004, 2.0 * dt), 1.0]
+    solref = [max(0.004, timeconst_steps * dt), 1.0]
     solimp = [0.95, 0.99, 0.001, 0.5, 2.0]
     base = spec.body("base_link")
     base.add_freejoint()
@@ -138,9 +140,9 @@ def wrap(a):
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
-def mujoco_walk(dt):
+def mujoco_walk(dt, timeconst_steps=2.0):
     geometry, effort, velocity = urdf_legs()
-    model = build_model(dt, effort)
+    model = build_model(dt, effort, timeconst_steps)
     data = mujoco.MjData(model)
     engine = hx.GaitEngine("tripod", geometry=geometry, stand_height_m=STAND_HEIGHT_M,
                            max_speed_m_s=MAX_SPEED_M_S)
@@ -169,6 +171,7 @@ def mujoco_walk(dt):
     start_xy = data.qpos[:2].copy()
     heading_ref = yaw_of(*data.qpos[3:7])
     force = np.zeros(6)
+    f6 = np.zeros(6)
     contacts = np.zeros(6, dtype=bool)
     in_contact_ticks = np.zeros(6)
     counted_ticks = 0
@@ -184,6 +187,7 @@ def mujoco_walk(dt):
         yaw_rate = max(-MAX_YAW_RATE_RAD_S, min(MAX_YAW_RATE_RAD_S, COMMAND[2] + HEADING_GAIN_PER_S * err))
         engine.tick(control_dt, [COMMAND[0], COMMAND[1], yaw_rate], contacts)
         target = engine.joint_angles_rad.ravel()
+        force[:] = 0.0
         for _ in range(spc):
             # The servo setpoint slews at the URDF velocity limit, as sim-rapier's.
             setpoint += np.clip(target - setpoint, -max_step, max_step)
@@ -191,15 +195,15 @@ def mujoco_walk(dt):
             t0 = time.process_time_ns()
             mujoco.mj_step(model, data)
             physics_ns += time.process_time_ns() - t0
-        # Foot contacts of the last physics step (normal force on each foot sphere).
-        force[:] = 0.0
-        f6 = np.zeros(6)
-        for i in range(data.ncon):
-            c = data.contact[i]
-            g = c.geom1 if c.geom2 == floor else c.geom2 if c.geom1 == floor else -1
-            if g in foot_of_geom:
-                mujoco.mj_contactForce(model, data, i, f6)
-                force[foot_of_geom[g]] += f6[0]
+            # Normal force on each foot sphere, averaged over the control period: with
+            # these stiff contacts a loaded MuJoCo foot chatters (0 N and 4 N on
+            # alternate steps), which a last-step reading would report as lift-offs.
+            for i in range(data.ncon):
+                c = data.contact[i]
+                g = c.geom1 if c.geom2 == floor else c.geom2 if c.geom1 == floor else -1
+                if g in foot_of_geom:
+                    mujoco.mj_contactForce(model, data, i, f6)
+                    force[foot_of_geom[g]] += f6[0] / spc
         contacts = force > CONTACT_THRESHOLD_N
         if (tick + 1) * control_dt >= SETTLE_S:
             in_contact_ticks += contacts
@@ -261,15 +265,18 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--walk-bin", required=True)
     ap.add_argument("--json", help="also write the runs here")
+    ap.add_argument("--timeconst-steps", type=float, default=2.0,
+                    help="MuJoCo contact reference time in steps (2 = the stiffest; softer contacts "
+                         "bounce less at a large dt but let the feet sink and slide)")
     args = ap.parse_args()
     walk_bin = str(pathlib.Path(args.walk_bin).resolve())
     print(f"load average {os.getloadavg()[0]:.2f} (machine with {os.cpu_count()} cores), "
-          f"MuJoCo {mujoco.__version__}")
+          f"MuJoCo {mujoco.__version__}, contact reference time {args.timeconst_steps:g} steps")
     with tempfile.TemporaryDirectory() as tmp:
         # MuJoCo writes MUJOCO_LOG.TXT into the working directory on a divergence.
         os.chdir(tmp)
         rapier = [ours(walk_bin, dt) for dt in DTS]
-        mj = [mujoco_walk(dt) for dt in DTS]
+        mj = [mujoco_walk(dt, args.timeconst_steps) for dt in DTS]
     report(rapier, mj)
     if args.json:
         pathlib.Path(args.json).write_text(json.dumps({"rapier": rapier, "mujoco": mj}, indent=1))
