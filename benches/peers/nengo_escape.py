@@ -4,7 +4,10 @@ Builds the same network as `snn::escape::EscapeNetwork` (cerci node -> 4 LIF
 ensembles -> pivot node, Nengo defaults, 5 ms lowpass synapses, LstsqL2, the
 turn function `-x` on the last connection), presents the 39 benchmark
 strikes (-171..171 deg, each held `hold` seconds, one after the other in one
-run), and prints timings and errors as one JSON line per size.
+run), and prints timings and errors as one JSON line per size. Build and run
+are timed apart (the run excludes the build, as on the snn side), each as
+wall time and as process CPU time (time.process_time: every thread, so
+numpy's BLAS threads count too).
 
 Usage: python nengo_escape.py --neurons 100 [--neurons 5000] [--hold 0.4]
 """
@@ -36,21 +39,23 @@ def run(n, hold, seed, reg):
     # The machine is shared: best of 20 builds and 3 runs for small networks
     # (as the snn side does).
     repeats = 20 if n <= 1000 else 1
-    build_s = float("inf")
+    build_s = build_cpu_s = float("inf")
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         sim = nengo.Simulator(net, progress_bar=False)
         build_s = min(build_s, time.perf_counter() - t0)
+        build_cpu_s = min(build_cpu_s, time.process_time() - c0)
         if _ < repeats - 1:
             sim.close()
     duration = hold * len(strikes)
-    run_s = float("inf")
+    run_s = run_cpu_s = float("inf")
     with sim:
         for _ in range(min(repeats, 3)):
             sim.reset()
-            t1 = time.perf_counter()
+            t1, c1 = time.perf_counter(), time.process_time()
             sim.run(duration, progress_bar=False)
             run_s = min(run_s, time.perf_counter() - t1)
+            run_cpu_s = min(run_cpu_s, time.process_time() - c1)
         data = sim.data[probe][:, 0] * 180.0
     steps = len(data)
     per = steps // len(strikes)
@@ -64,7 +69,9 @@ def run(n, hold, seed, reg):
         "neurons_per_stage": n,
         "simulated_s": duration,
         "build_wall_s": build_s,
+        "build_cpu_s": build_cpu_s,
         "run_wall_s": run_s,
+        "run_cpu_s": run_cpu_s,
         "mae_deg": float(np.mean(np.abs(preds + strikes))),
         "per_step_mae_deg": float(np.mean(step_err)),
         "nengo": nengo.__version__,

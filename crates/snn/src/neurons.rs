@@ -212,11 +212,12 @@ impl NeuronType {
 pub struct NeuronState {
     /// Membrane voltage (LIF) or accumulated charge (spiking ReLU).
     pub voltage: Vec<f64>,
-    /// LIF neurons whose next step is fully refractory. Every neuron in
-    /// neither list integrates a full step next.
-    held: Vec<Refractory>,
-    /// LIF neurons whose next step is partly refractory.
-    partial: Vec<Refractory>,
+    /// LIF voltage factors `expm1(-delta / tau_rc)` of the coming steps, a
+    /// ring of `n`-long rows: row `(phase + d) % rows` is for the step `d`
+    /// steps ahead. Full steps have `expm1(-dt / tau_rc)`, fully refractory
+    /// ones 0, the partly refractory step after a spike its own factor.
+    factors: Vec<f64>,
+    phase: usize,
     /// Threshold bits of the last step, one word per 64 neurons.
     above: Vec<u64>,
     /// Indices of the neurons that spiked in the last step, ascending.
@@ -225,23 +226,13 @@ pub struct NeuronState {
     scratch: Vec<f64>,
 }
 
-/// A LIF neuron in its refractory period after a spike.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Refractory {
-    index: u32,
-    /// Fully refractory steps left after the next one, before the partial one.
-    full_steps: u32,
-    /// Voltage factor `expm1(-delta / tau_rc)` of the partial step.
-    factor: f64,
-}
-
 impl NeuronState {
     /// State for `n` neurons with the given initial voltages, none refractory.
     pub fn new(voltage: Vec<f64>) -> Self {
         Self {
             voltage,
-            held: Vec::new(),
-            partial: Vec::new(),
+            factors: Vec::new(),
+            phase: 0,
             above: Vec::new(),
             spiked: Vec::new(),
             scratch: Vec::new(),
@@ -252,11 +243,6 @@ impl NeuronState {
     /// for rate models).
     pub fn spiked(&self) -> &[u32] {
         &self.spiked
-    }
-
-    /// Neurons whose next step is (partly) refractory.
-    pub fn n_refractory(&self) -> usize {
-        self.held.len() + self.partial.len()
     }
 }
 
@@ -420,42 +406,29 @@ impl Stepper {
         let min_v = p.min_voltage;
         let n = j.len();
         let f = self.full_step_factor;
+        // Steps ahead a spike can reach: its fully and partly refractory ones.
+        let rows = self.early.partial_step.max(self.late.partial_step).max(1) as usize;
+        if state.factors.len() != rows * n {
+            state.factors = vec![f; rows * n];
+            state.phase = 0;
+        }
         let v = &mut state.voltage[..n];
         let words = n.div_ceil(64);
         state.above.resize(words, 0);
         let above = &mut state.above[..words];
-        for (w, (vs, bits)) in v.chunks_mut(64).zip(above.iter_mut()).enumerate() {
-            *bits = j.integrate(w * 64, vs, f, min_v);
+        // This step's factors; the row is reset to full steps for its next use,
+        // `rows` steps ahead.
+        let now = state.phase;
+        let fac = &mut state.factors[now * n..(now + 1) * n];
+        for (w, ((vs, fs), bits)) in v
+            .chunks_mut(64)
+            .zip(fac.chunks_mut(64))
+            .zip(above.iter_mut())
+            .enumerate()
+        {
+            *bits = j.integrate(w * 64, vs, fs, f, min_v);
         }
-        // Partly refractory this step: integrate from the reset voltage 0 for
-        // the part of the step after the refractory period.
-        for r in state.partial.drain(..) {
-            let i = r.index as usize;
-            let nv = -j.at(i) * r.factor;
-            let nv = if nv < min_v { min_v } else { nv };
-            v[i] = nv;
-            let (word, bit) = (i / 64, i % 64);
-            above[word] = above[word] & !(1 << bit) | u64::from(nv > 1.0) << bit;
-        }
-        // Fully refractory this step: held at 0; the last such step hands the
-        // neuron to the partial list.
-        let mut kept = 0;
-        for k in 0..state.held.len() {
-            let r = state.held[k];
-            let i = r.index as usize;
-            v[i] = 0.0;
-            above[i / 64] &= !(1 << (i % 64));
-            if r.full_steps == 0 {
-                state.partial.push(r);
-            } else {
-                state.held[kept] = Refractory {
-                    full_steps: r.full_steps - 1,
-                    ..r
-                };
-                kept += 1;
-            }
-        }
-        state.held.truncate(kept);
+        state.phase = if now + 1 == rows { 0 } else { now + 1 };
         let spiked = &mut state.spiked;
         for &i in spiked.iter() {
             out[i as usize] = 0.0;
@@ -477,15 +450,21 @@ impl Stepper {
                 } else {
                     &self.late
                 };
-                let r = Refractory {
-                    index: i as u32,
-                    full_steps: end.partial_step.saturating_sub(2),
-                    factor: (end.expm1_a - y * end.exp_a).clamp(f, 0.0),
-                };
-                match end.partial_step {
-                    0 => {}
-                    1 => state.partial.push(r),
-                    _ => state.held.push(r),
+                let k = end.partial_step as usize;
+                if k > 0 {
+                    // Row of the step d ahead (d <= rows), without a division.
+                    let row = |d: usize| {
+                        if now + d >= rows {
+                            now + d - rows
+                        } else {
+                            now + d
+                        }
+                    };
+                    // Held at 0 for steps 1..k (factor 0), then the partial step.
+                    for d in 1..k {
+                        state.factors[row(d) * n + i] = 0.0;
+                    }
+                    state.factors[row(k) * n + i] = (end.expm1_a - y * end.exp_a).clamp(f, 0.0);
                 }
             }
         }
@@ -503,10 +482,10 @@ pub(crate) trait Currents {
     fn at(&self, i: usize) -> f64;
     /// Writes the currents of neurons `start..start + out.len()` to `out`.
     fn fill(&self, start: usize, out: &mut [f64]);
-    /// Integrates a full LIF step for neurons `start..start + v.len()` (at
-    /// most 64): `v -= (J - v) f`, floored at `min_v`. Returns the bits of
-    /// the neurons above threshold.
-    fn integrate(&self, start: usize, v: &mut [f64], f: f64, min_v: f64) -> u64;
+    /// Integrates one LIF step for neurons `start..start + v.len()` (at most
+    /// 64): `v -= (J - v) fac`, floored at `min_v`, then resets `fac` to the
+    /// full-step factor `f`. Returns the bits of the neurons above threshold.
+    fn integrate(&self, start: usize, v: &mut [f64], fac: &mut [f64], f: f64, min_v: f64) -> u64;
 }
 
 /// The LIF constants of the dense pass, as vectors.
@@ -527,14 +506,15 @@ impl Lanes {
         }
     }
 
-    /// One full LIF step of four neurons (`v -= (J - v) f`, floored at
-    /// `min_v`, as [`lif_one`] lane by lane); returns their threshold bits.
+    /// One LIF step of four neurons (`v -= (J - v) fac`, floored at `min_v`,
+    /// as [`lif_one`] lane by lane); resets `fac` and returns the threshold bits.
     #[inline(always)]
-    fn step(&self, v: &mut [f64], j: f64x4) -> u64 {
-        let v4 = load4(v);
-        let t = v4 - (j - v4) * self.f;
+    fn step(&self, v: &mut [f64; 4], fac: &mut [f64; 4], j: f64x4) -> u64 {
+        let v4 = f64x4::new(*v);
+        let t = v4 - (j - v4) * f64x4::new(*fac);
         let t = floor_at(t, self.min_v);
-        v.copy_from_slice(&t.to_array());
+        *v = t.to_array();
+        *fac = self.f.to_array();
         u64::from(t.simd_gt(self.one).to_bitmask())
     }
 }
@@ -549,18 +529,13 @@ fn floor_at(t: f64x4, min: f64x4) -> f64x4 {
     return t.simd_lt(min).select(min, t);
 }
 
-/// Four consecutive values (the slice is at least 4 long).
+/// One LIF step of one neuron (factor `fac`, reset to `f`) and its threshold bit.
 #[inline(always)]
-fn load4(s: &[f64]) -> f64x4 {
-    f64x4::new([s[0], s[1], s[2], s[3]])
-}
-
-/// One LIF step of one neuron and its threshold bit.
-#[inline(always)]
-fn lif_one(v: &mut f64, j: f64, f: f64, min_v: f64) -> u64 {
-    let nv = *v - (j - *v) * f;
+fn lif_one(v: &mut f64, fac: &mut f64, j: f64, f: f64, min_v: f64) -> u64 {
+    let nv = *v - (j - *v) * *fac;
     let nv = if nv < min_v { min_v } else { nv };
     *v = nv;
+    *fac = f;
     u64::from(nv > 1.0)
 }
 
@@ -584,18 +559,20 @@ impl Currents for Given<'_> {
     }
 
     #[inline(always)]
-    fn integrate(&self, start: usize, v: &mut [f64], f: f64, min_v: f64) -> u64 {
+    fn integrate(&self, start: usize, v: &mut [f64], fac: &mut [f64], f: f64, min_v: f64) -> u64 {
         let j = &self.0[start..start + v.len()];
         let lanes = Lanes::new(f, min_v);
         let mut bits = 0;
-        let mut quads = v.chunks_exact_mut(4);
+        let (vq, vr) = v.as_chunks_mut::<4>();
+        let (fq, fr) = fac.as_chunks_mut::<4>();
+        let (jq, jr) = j.as_chunks::<4>();
         let mut k = 0;
-        for (vq, jq) in (&mut quads).zip(j.chunks_exact(4)) {
-            bits |= lanes.step(vq, load4(jq)) << k;
+        for ((v4, f4), j4) in vq.iter_mut().zip(fq).zip(jq) {
+            bits |= lanes.step(v4, f4, f64x4::new(*j4)) << k;
             k += 4;
         }
-        for vi in quads.into_remainder() {
-            bits |= lif_one(vi, j[k], f, min_v) << k;
+        for ((vi, fi), &ji) in vr.iter_mut().zip(fr).zip(jr) {
+            bits |= lif_one(vi, fi, ji, f, min_v) << k;
             k += 1;
         }
         bits
@@ -631,19 +608,22 @@ impl Currents for Encoded1<'_> {
     }
 
     #[inline(always)]
-    fn integrate(&self, start: usize, v: &mut [f64], f: f64, min_v: f64) -> u64 {
+    fn integrate(&self, start: usize, v: &mut [f64], fac: &mut [f64], f: f64, min_v: f64) -> u64 {
         let end = start + v.len();
         let (b, e, x) = (&self.bias[start..end], &self.enc[start..end], self.x);
         let (lanes, x4) = (Lanes::new(f, min_v), f64x4::splat(x));
         let mut bits = 0;
-        let mut quads = v.chunks_exact_mut(4);
+        let (vq, vr) = v.as_chunks_mut::<4>();
+        let (fq, fr) = fac.as_chunks_mut::<4>();
+        let ((bq, br), (eq, er)) = (b.as_chunks::<4>(), e.as_chunks::<4>());
         let mut k = 0;
-        for ((vq, bq), eq) in (&mut quads).zip(b.chunks_exact(4)).zip(e.chunks_exact(4)) {
-            bits |= lanes.step(vq, load4(bq) + load4(eq) * x4) << k;
+        for (((v4, f4), b4), e4) in vq.iter_mut().zip(fq).zip(bq).zip(eq) {
+            let j = f64x4::new(*b4) + f64x4::new(*e4) * x4;
+            bits |= lanes.step(v4, f4, j) << k;
             k += 4;
         }
-        for vi in quads.into_remainder() {
-            bits |= lif_one(vi, b[k] + e[k] * x, f, min_v) << k;
+        for (((vi, fi), &bi), &ei) in vr.iter_mut().zip(fr).zip(br).zip(er) {
+            bits |= lif_one(vi, fi, bi + ei * x, f, min_v) << k;
             k += 1;
         }
         bits
@@ -681,7 +661,7 @@ impl Currents for Encoded2<'_> {
     }
 
     #[inline(always)]
-    fn integrate(&self, start: usize, v: &mut [f64], f: f64, min_v: f64) -> u64 {
+    fn integrate(&self, start: usize, v: &mut [f64], fac: &mut [f64], f: f64, min_v: f64) -> u64 {
         let end = start + v.len();
         let b = &self.bias[start..end];
         let (e0, e1) = (&self.enc0[start..end], &self.enc1[start..end]);
@@ -689,19 +669,18 @@ impl Currents for Encoded2<'_> {
         let lanes = Lanes::new(f, min_v);
         let (x04, x14) = (f64x4::splat(x0), f64x4::splat(x1));
         let mut bits = 0;
-        let mut quads = v.chunks_exact_mut(4);
+        let (vq, vr) = v.as_chunks_mut::<4>();
+        let (fq, fr) = fac.as_chunks_mut::<4>();
+        let (bq, br) = b.as_chunks::<4>();
+        let ((e0q, e0r), (e1q, e1r)) = (e0.as_chunks::<4>(), e1.as_chunks::<4>());
         let mut k = 0;
-        for (((vq, bq), e0q), e1q) in (&mut quads)
-            .zip(b.chunks_exact(4))
-            .zip(e0.chunks_exact(4))
-            .zip(e1.chunks_exact(4))
-        {
-            let j = load4(bq) + load4(e0q) * x04 + load4(e1q) * x14;
-            bits |= lanes.step(vq, j) << k;
+        for ((((v4, f4), b4), e04), e14) in vq.iter_mut().zip(fq).zip(bq).zip(e0q).zip(e1q) {
+            let j = f64x4::new(*b4) + f64x4::new(*e04) * x04 + f64x4::new(*e14) * x14;
+            bits |= lanes.step(v4, f4, j) << k;
             k += 4;
         }
-        for vi in quads.into_remainder() {
-            bits |= lif_one(vi, b[k] + e0[k] * x0 + e1[k] * x1, f, min_v) << k;
+        for ((((vi, fi), &bi), &e0i), &e1i) in vr.iter_mut().zip(fr).zip(br).zip(e0r).zip(e1r) {
+            bits |= lif_one(vi, fi, bi + e0i * x0 + e1i * x1, f, min_v) << k;
             k += 1;
         }
         bits
