@@ -87,6 +87,9 @@ pub struct EngineConfig {
     pub foot_radius_m: f32,
     /// Peak foot lift during swing (m).
     pub lift_height_m: f32,
+    /// How crisply a swing foot leaves and meets the ground, in [0, 1]: 0
+    /// is the softest curve, 1 a parabola (see [`trajectory`]).
+    pub lift_crispness: f32,
     /// Longest stance stroke (m); the stepping frequency rises to keep it.
     pub max_stride_m: f32,
     /// Slowest stepping frequency (Hz), also used when standing still.
@@ -117,6 +120,7 @@ impl Default for EngineConfig {
             stand_height_m: 0.09,
             foot_radius_m: 0.16,
             lift_height_m: 0.038,
+            lift_crispness: 0.3,
             max_stride_m: 0.06,
             min_frequency_hz: 0.8,
             max_frequency_rate_hz_s: 3.0,
@@ -149,6 +153,7 @@ impl EngineConfig {
         in_range("stand height (m)", self.stand_height_m, 1e-3, 10.0)?;
         in_range("foot radius (m)", self.foot_radius_m, 1e-3, 10.0)?;
         in_range("lift height (m)", self.lift_height_m, 0.0, 10.0)?;
+        in_range("lift crispness", self.lift_crispness, 0.0, 1.0)?;
         in_range("max stride (m)", self.max_stride_m, 1e-3, 10.0)?;
         in_range("min frequency (Hz)", self.min_frequency_hz, 0.01, 20.0)?;
         in_range(
@@ -184,7 +189,13 @@ impl EngineConfig {
                     let opposite = [n[0] - 0.5 * r * c, n[1] - 0.5 * r * s, n[2]];
                     for i in 1..20 {
                         let u = i as f32 / 20.0;
-                        let p = trajectory::swing_point(edge, opposite, self.lift_height_m, u);
+                        let p = trajectory::swing_point(
+                            edge,
+                            opposite,
+                            self.lift_height_m,
+                            self.lift_crispness,
+                            u,
+                        );
                         self.geometry.inverse(leg, p)?;
                     }
                 }
@@ -499,7 +510,8 @@ impl GaitEngine {
             // so that the stance that follows stays in the checked workspace.
             let touched = inputs.contacts.is_some_and(|c| c[i])
                 && leg.swing_u > 0.5
-                && trajectory::lift_profile(leg.swing_u) <= EARLY_TOUCHDOWN_LIFT;
+                && trajectory::lift_profile(leg.swing_u, cfg.lift_crispness)
+                    <= EARLY_TOUCHDOWN_LIFT;
             if u >= 1.0 || touched {
                 leg.stance = true;
                 leg.held_s = 0.0;
@@ -615,6 +627,7 @@ impl GaitEngine {
                     leg.swing_start_m,
                     target,
                     cfg.lift_height_m,
+                    cfg.lift_crispness,
                     leg.swing_u,
                 );
             }

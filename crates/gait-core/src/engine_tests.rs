@@ -195,7 +195,7 @@ fn static_stability_margin_positive_walking_straight() {
 }
 
 #[test]
-fn stance_is_a_straight_line_on_the_ground_and_swing_lifts_smoothly() {
+fn stance_is_a_straight_line_on_the_ground_and_swing_lifts_crisply() {
     let mut e = GaitEngine::new(EngineConfig::default()).unwrap();
     let walk = cmd(0.1, 0.03, 0.0);
     run(&mut e, &walk, 3.0, DT);
@@ -236,14 +236,24 @@ fn stance_is_a_straight_line_on_the_ground_and_swing_lifts_smoothly() {
                     .map(|o| o.foot_body_m[i][2])
                     .fold(f32::MIN, f32::max);
                 assert!((top - (ground_z + lift)).abs() < 0.004, "peak {top}");
-                // Lift-off and touch-down with (nearly) zero vertical speed.
+                // Lift-off and touch-down at 4 c lift / swing time, the
+                // crisp-contact speed of the lift profile, and vertically.
+                let swing_s = seg.len() as f32 * DT;
+                let c = e.config().lift_crispness;
+                let vz_expect = 4.0 * c * lift / swing_s;
                 let vz_start = (seg[1].foot_body_m[i][2] - seg[0].foot_body_m[i][2]) / DT;
                 let vz_end = (seg[seg.len() - 1].foot_body_m[i][2]
                     - seg[seg.len() - 2].foot_body_m[i][2])
                     / DT;
                 assert!(
-                    vz_start.abs() < 0.02 && vz_end.abs() < 0.02,
-                    "vz {vz_start} {vz_end}"
+                    (vz_start - vz_expect).abs() < 0.25 * vz_expect
+                        && (vz_end + vz_expect).abs() < 0.25 * vz_expect,
+                    "vz {vz_start} {vz_end}, expected +-{vz_expect}"
+                );
+                let vx_start = (seg[1].foot_body_m[i][0] - seg[0].foot_body_m[i][0]) / DT;
+                assert!(
+                    vx_start.abs() < 0.1 * vz_expect,
+                    "vx at lift-off {vx_start}"
                 );
                 // Swing moves forward (with the walk).
                 assert!(p1[0] > p0[0]);
@@ -521,6 +531,35 @@ fn bad_inputs_are_errors_and_leave_the_engine_unchanged() {
     assert!(matches!(
         GaitEngine::new(EngineConfig {
             foot_radius_m: 0.5,
+            ..EngineConfig::default()
+        }),
+        Err(Error::Kinematics { .. })
+    ));
+    // A lift crispness outside [0, 1] names itself; one the legs cannot
+    // follow (a parabola lifts the foot high at the inner edge of the
+    // PhantomX workspace) is a kinematics error, not a clamp.
+    for c in [-0.1, 1.5, f32::NAN] {
+        let r = GaitEngine::new(EngineConfig {
+            lift_crispness: c,
+            ..EngineConfig::default()
+        });
+        assert!(
+            matches!(
+                r,
+                Err(Error::OutOfRange {
+                    what: "lift crispness",
+                    ..
+                } | Error::NonFinite {
+                    what: "lift crispness",
+                    ..
+                })
+            ),
+            "{c}: {r:?}"
+        );
+    }
+    assert!(matches!(
+        GaitEngine::new(EngineConfig {
+            lift_crispness: 1.0,
             ..EngineConfig::default()
         }),
         Err(Error::Kinematics { .. })
