@@ -100,9 +100,15 @@ impl BuiltEnsemble {
 
     /// Steady-state rates (rate model) at each evaluation point, row-major `m x n`.
     pub fn eval_activities(&self, points: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; points.len() / self.dimensions * self.n_neurons];
+        self.fill_activities(points, &mut out);
+        out
+    }
+
+    /// [`BuiltEnsemble::eval_activities`] into `out` (one row of `n` per point).
+    fn fill_activities(&self, points: &[f64], out: &mut [f64]) {
         let (n, d) = (self.n_neurons, self.dimensions);
         let rate = self.neuron_type.rate_model();
-        let mut out = vec![0.0; points.len() / d * n];
         let fill = |(row, x): (&mut [f64], &[f64])| {
             self.currents(x, row);
             for v in row.iter_mut() {
@@ -117,7 +123,6 @@ impl BuiltEnsemble {
         } else {
             out.chunks_mut(n).zip(points.chunks(d)).for_each(fill);
         }
-        out
     }
 
     /// Solves decoders for `f` (output size `d_out`) with `solver`; `n x d_out`.
@@ -127,8 +132,8 @@ impl BuiltEnsemble {
         f: Option<&ConnFn>,
         solver: &LstsqL2,
     ) -> Result<Vec<f64>, SnnError> {
-        let d = self.dimensions;
-        let a = self.eval_activities(&self.eval_points);
+        let (n, d) = (self.n_neurons, self.dimensions);
+        let m = self.eval_points.len() / d;
         let mut targets = Vec::with_capacity(self.eval_points.len() / d * d_out);
         let mut buf = vec![0.0; d_out];
         for x in self.eval_points.chunks(d) {
@@ -141,7 +146,11 @@ impl BuiltEnsemble {
             }
             targets.extend_from_slice(&buf);
         }
-        let x = solver.solve_owned(a, self.n_neurons, &targets, d_out)?;
+        // Activities are computed chunk by chunk inside the solve, never stored whole.
+        let x = solver.solve_streamed(n, m, &targets, d_out, |first, out| {
+            let points = &self.eval_points[first * d..(first + out.len() / n) * d];
+            self.fill_activities(points, out);
+        })?;
         // Row-major n x d_out.
         Ok(x.transpose().as_slice().to_vec())
     }

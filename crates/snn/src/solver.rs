@@ -1,6 +1,6 @@
 //! Decoder solvers: Nengo's `LstsqL2` (regularised least squares).
 
-use nalgebra::{DMatrix, DMatrixView, linalg::Cholesky};
+use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut, linalg::Cholesky};
 use rayon::prelude::*;
 
 use crate::error::{SnnError, finite};
@@ -23,39 +23,40 @@ impl Default for LstsqL2 {
 /// Block size of the Gram product and the Cholesky factorisation.
 const BLOCK: usize = 256;
 
-/// The lower triangle (and diagonal) of `at * at^T` for `at` of `n x m`: a
-/// symmetric rank-m update computed block column by block column (in
-/// parallel for large `n`), about half the work of the full product. The
-/// strict upper triangle is left zero: the Cholesky factorisations below
-/// read only the lower one.
-fn gram_lower(at: &DMatrix<f64>) -> DMatrix<f64> {
-    let (n, m) = at.shape();
+/// Adds the lower triangle (and diagonal) of `at * at^T` to `g`, for `at` of
+/// `n x r` (column-major, `r` evaluation points): a symmetric rank-r update
+/// computed block column by block column (in parallel for large `n`), about
+/// half the work of the full product. The strict upper triangle of `g` is
+/// not touched: the Cholesky factorisations below read only the lower one.
+fn gram_update(g: &mut DMatrix<f64>, at: &[f64], r: usize) {
+    let n = g.nrows();
+    let at_v = DMatrixView::from_slice(at, n, r);
     // at^T as a strided view of the same storage: no transposed copy.
-    let a = DMatrixView::from_slice_with_strides(at.as_slice(), m, n, n, 1);
-    let mut g = DMatrix::zeros(n, n);
-    // Narrow block columns for small problems (less wasted upper triangle),
-    // cache-sized ones for large problems.
-    let width = if n <= 2 * BLOCK { 32 } else { BLOCK };
-    let starts: Vec<usize> = (0..n).step_by(width).collect();
-    let block = |j: usize| {
-        let w = width.min(n - j);
-        at.rows(j, n - j) * a.columns(j, w)
-    };
+    let a = DMatrixView::from_slice_with_strides(at, r, n, n, 1);
     if n <= 2 * BLOCK {
-        for &j in &starts {
-            let w = width.min(n - j);
+        // Narrow block columns: little wasted upper triangle.
+        for j in (0..n).step_by(32) {
+            let w = 32.min(n - j);
             g.view_mut((j, j), (n - j, w))
-                .gemm(1.0, &at.rows(j, n - j), &a.columns(j, w), 0.0);
+                .gemm(1.0, &at_v.rows(j, n - j), &a.columns(j, w), 1.0);
         }
     } else {
-        let cols: Vec<(usize, DMatrix<f64>)> = starts.par_iter().map(|&j| (j, block(j))).collect();
-        for (j, b) in cols {
-            let w = b.ncols();
-            g.view_mut((j, j), (n - j, w)).copy_from(&b);
-        }
+        // Block columns of g are disjoint slices of its column-major storage.
+        g.as_mut_slice()
+            .par_chunks_mut(BLOCK * n)
+            .enumerate()
+            .for_each(|(b, cols)| {
+                let (j, w) = (b * BLOCK, cols.len() / n);
+                DMatrixViewMut::from_slice(cols, n, w)
+                    .rows_mut(j, n - j)
+                    .gemm(1.0, &at_v.rows(j, n - j), &a.columns(j, w), 1.0);
+            });
     }
-    g
 }
+
+/// Activity entries per streamed chunk (256 KiB): the chunk stays in cache
+/// while the Gram update reads it.
+const CHUNK_ENTRIES: usize = 1 << 15;
 
 /// The largest entry, at least 0 (NaN entries are skipped, as by `f64::max`).
 /// Four running maxima instead of one serial chain: max is exact, so the
@@ -144,18 +145,6 @@ impl LstsqL2 {
         targets: &[f64],
         d: usize,
     ) -> Result<DMatrix<f64>, SnnError> {
-        self.solve_owned(activities.to_vec(), n, targets, d)
-    }
-
-    /// [`LstsqL2::solve`] taking the activities by value (no copy).
-    pub fn solve_owned(
-        &self,
-        activities: Vec<f64>,
-        n: usize,
-        targets: &[f64],
-        d: usize,
-    ) -> Result<DMatrix<f64>, SnnError> {
-        self.validate()?;
         if n == 0 || !activities.len().is_multiple_of(n) {
             return Err(SnnError::DimensionMismatch {
                 context: "activity matrix".into(),
@@ -164,6 +153,34 @@ impl LstsqL2 {
             });
         }
         let m = activities.len() / n;
+        self.solve_streamed(n, m, targets, d, |first, out| {
+            out.copy_from_slice(&activities[first * n..first * n + out.len()]);
+        })
+    }
+
+    /// [`LstsqL2::solve`] with the activities written chunk by chunk by
+    /// `fill(first_point, out)` (`out` holds whole rows of `n`), so the
+    /// `m x n` matrix is never stored: each chunk updates `A^T A`, `A^T Y`
+    /// and the largest activity, then is overwritten.
+    pub fn solve_streamed<F>(
+        &self,
+        n: usize,
+        m: usize,
+        targets: &[f64],
+        d: usize,
+        fill: F,
+    ) -> Result<DMatrix<f64>, SnnError>
+    where
+        F: Fn(usize, &mut [f64]),
+    {
+        self.validate()?;
+        if n == 0 || m == 0 {
+            return Err(SnnError::DimensionMismatch {
+                context: "activity matrix".into(),
+                expected: n.max(1),
+                got: n * m,
+            });
+        }
         if targets.len() != m * d {
             return Err(SnnError::DimensionMismatch {
                 context: "decoder targets".into(),
@@ -171,13 +188,23 @@ impl LstsqL2 {
                 got: targets.len(),
             });
         }
-        let max_a = max_entry(&activities);
+        // Enough points per chunk for an efficient rank update.
+        let rows = (CHUNK_ENTRIES / n).max(256).min(m);
+        let mut buf = vec![0.0; rows * n];
+        let mut gram = DMatrix::zeros(n, n);
+        let mut rhs = DMatrix::zeros(n, d);
+        let mut max_a = 0.0_f64;
+        for first in (0..m).step_by(rows) {
+            let r = rows.min(m - first);
+            let chunk = &mut buf[..r * n];
+            fill(first, chunk);
+            max_a = max_a.max(max_entry(chunk));
+            // Column-major n x r: column k is the activities at eval point k.
+            gram_update(&mut gram, chunk, r);
+            let y = DMatrix::from_row_slice(r, d, &targets[first * d..(first + r) * d]);
+            rhs.gemm(1.0, &DMatrixView::from_slice(chunk, n, r), &y, 1.0);
+        }
         let sigma = self.reg * max_a;
-        // Column-major n x m: column k is the activities at eval point k.
-        let at = DMatrix::from_vec(n, m, activities);
-        let y = DMatrix::from_row_slice(m, d, targets);
-        let mut gram = gram_lower(&at);
-        let rhs = &at * &y;
         let lambda = m as f64 * sigma * sigma;
         for i in 0..n {
             gram[(i, i)] += lambda;
