@@ -157,7 +157,7 @@ fn survey(
     seeds: u64,
 ) -> Result<(), Box<dyn std::error::Error>> {
     let shortest = qmaze::bfs::shortest_moves(maze);
-    let (mut best_shortest, mut greedy_goal) = (0u64, 0u64);
+    let (mut best_shortest, mut walk_shortest, mut greedy_goal) = (0u64, 0u64, 0u64);
     for i in 0..seeds {
         let cfg = Config {
             seed: config.seed.wrapping_add(i),
@@ -166,6 +166,12 @@ fn survey(
         let t = train(maze, &cfg, rewards)?;
         if t.best_route.as_ref().is_some_and(|r| r.moves() == shortest) {
             best_shortest += 1;
+        }
+        if t.best_walk
+            .as_ref()
+            .is_some_and(|(_, r)| r.moves() == shortest)
+        {
+            walk_shortest += 1;
         }
         if t.greedy_route(maze).is_ok() {
             greedy_goal += 1;
@@ -177,6 +183,7 @@ fn survey(
             "seeds": seeds,
             "shortest_moves": shortest,
             "best_route_is_shortest": best_shortest,
+            "best_walk_is_shortest": walk_shortest,
             "greedy_route_reaches_goal": greedy_goal,
         })
     );
@@ -199,6 +206,7 @@ fn print_json(
     let out = json!({
         "route": route.map(|r| r.pixels(geometry)),
         "route_moves": route.map(|r| r.moves()),
+        "best_walk_moves": training.best_walk.as_ref().map(|(_, r)| r.moves()),
         "greedy_route": greedy.as_ref().map(|r| r.pixels(geometry)),
         "episodes": episodes,
         "train_seconds": train_seconds,
@@ -232,10 +240,17 @@ fn report(
     match &training.best_route {
         Some(route) => {
             println!(
-                "\nshortest route seen in training: {} moves (episode {})",
+                "\nshortest route seen in training: {} moves (episode {}, loops cut out)",
                 route.moves(),
                 training.best_episode.map_or(0, |e| e + 1)
             );
+            if let Some((e, walk)) = &training.best_walk {
+                println!(
+                    "shortest walk as walked: {} moves (episode {})",
+                    walk.moves(),
+                    e + 1
+                );
+            }
             println!("\nFinal Q-table (* = the route's move)\n");
             print!("{}", Table1::new(&training.q, route, geometry));
             let pixels: Vec<String> = route

@@ -54,15 +54,18 @@ fn bfs_finds_nine_sixteen_move_routes_and_the_papers_is_one() {
     assert_eq!(paper.actions()[0], qmaze::Action::Down);
 }
 
-/// Over 30 seeds with the paper's parameters the shortest route seen in
-/// training has 16 moves, every route found is a free 4-connected walk from
-/// start to goal, and every 16-move route is one of the nine BFS routes.
+/// Over 30 seeds with the paper's parameters the shortest route found in
+/// training (the loop-erased walk of a successful episode) has 16 moves in
+/// at least 29, every route found is a free 4-connected walk from start to
+/// goal without a repeated cell, and every 16-move route is one of the nine
+/// BFS routes.
 ///
-/// The issue asks for 29 of 30. The reference algorithm does not guarantee
-/// that: it finds a 16-move route in 957 of 1000 seeds here and in 96 of 100
-/// seeds of the numpy re-implementation of the reference code
-/// (benches/peers/qmaze_peer.py), so 29 of 30 happens for about 63% of seed
-/// sets. Seeds 0..30 give 27; a broken learner gives far fewer.
+/// Rates behind the bounds (`cargo run --release --example qmaze --
+/// --survey 1000`): the loop-erased route has 16 moves in 996 of 1000 seeds,
+/// so 29 of 30 fails for under 1 % of seed sets; the fewest moves as walked,
+/// loops included, has 16 in 956 of 1000 (the numpy copy of the reference
+/// code: 96 of 100), which would fail 29 of 30 for a third of seed sets; the
+/// greedy route reaches the goal in 968 of 1000.
 #[test]
 fn thirty_seeds_learn_a_shortest_route() {
     let maze = Maze::paper();
@@ -82,7 +85,14 @@ fn thirty_seeds_learn_a_shortest_route() {
         .unwrap();
         let route = t.best_route.as_ref().expect("1000 episodes reach the goal");
         route.validate(&maze).unwrap();
+        let mut cells = route.cells().to_vec();
+        cells.sort_by_key(|c| (c.row, c.col));
+        cells.dedup();
+        assert_eq!(cells.len(), route.cells().len(), "seed {seed}: a loop");
         assert!(route.moves() >= 16);
+        let (_, walk) = t.best_walk.as_ref().expect("a successful walk");
+        walk.validate(&maze).unwrap();
+        assert!(walk.moves() >= route.moves(), "seed {seed}");
         if route.moves() == 16 {
             sixteen += 1;
             assert!(shortest.contains(route), "seed {seed}: not a BFS route");
@@ -92,7 +102,7 @@ fn thirty_seeds_learn_a_shortest_route() {
             greedy_ok += 1;
         }
     }
-    assert!(sixteen >= 27, "16-move routes in {sixteen} of 30 seeds");
+    assert!(sixteen >= 29, "16-move routes in {sixteen} of 30 seeds");
     assert!(
         greedy_ok >= 27,
         "greedy route reached the goal in {greedy_ok} of 30"

@@ -48,6 +48,12 @@ def test_training_finds_a_shortest_route():
     seg = best.segments(m)
     assert seg.shape[1] == 8 and seg[:, 3].sum() == best.moves
     assert "Q" in t.table1(best) or len(t.table1(best)) > 0
+    # The route is the loop-erased walk: no cell twice, never longer than
+    # the shortest walk as walked.
+    assert len({tuple(c) for c in cells}) == len(cells)
+    walk = t.best_walk
+    assert walk is not None and walk[1].moves >= best.moves
+    assert 0 <= walk[0] < 1000 and 0 <= t.best_episode < 1000
 
 
 def test_same_seed_same_run_and_sarsa():

@@ -354,15 +354,25 @@ impl PyTraining {
         };
         out(py, &[e.len()], e.iter().map(code).collect())
     }
-    /// The shortest successful route seen in training, or None.
+    /// The shortest route found in training (a successful episode's walk
+    /// with its loops cut out), or None.
     #[getter]
     fn best_route(&self) -> Option<PyRoute> {
         self.inner.best_route.clone().map(|inner| PyRoute { inner })
     }
-    /// Index of the episode that walked `best_route`, or None.
+    /// Index of the episode whose walk gave `best_route`, or None.
     #[getter]
     fn best_episode(&self) -> Option<usize> {
         self.inner.best_episode
+    }
+    /// The successful episode with the fewest moves as walked, loops
+    /// included: (episode index, route), or None.
+    #[getter]
+    fn best_walk(&self) -> Option<(usize, PyRoute)> {
+        self.inner
+            .best_walk
+            .clone()
+            .map(|(e, inner)| (e, PyRoute { inner }))
     }
     /// Number of episodes that reached the goal.
     #[getter]

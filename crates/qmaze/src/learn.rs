@@ -1,6 +1,6 @@
 //! Tabular Q-learning and SARSA with epsilon-greedy exploration.
 
-use rand::{Rng, SeedableRng};
+use rand::{Rng, RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
@@ -204,12 +204,19 @@ pub struct Training {
     pub q: QTable,
     /// Per-episode steps, cost, reward and end.
     pub episodes: Vec<EpisodeStats>,
-    /// The successful episode with the fewest moves (the first of equals),
-    /// as walked; `None` if no episode reached the goal. Border bumps are not
-    /// moves of the route (the agent stays in its cell).
+    /// The shortest route found in training: over all successful
+    /// episodes, the cells walked from start to goal with every loop cut
+    /// out (chronological loop erasure: a robot handed the route never
+    /// walks in a circle); the first of equals. `None` if no episode
+    /// reached the goal. Border bumps are not moves of the route (the
+    /// agent stays in its cell).
     pub best_route: Option<Route>,
-    /// Index of the episode that walked `best_route`.
+    /// Index of the episode whose walk gave `best_route`.
     pub best_episode: Option<usize>,
+    /// The successful episode with the fewest moves as walked, loops
+    /// included (the first of equals), with its index; at least as long as
+    /// `best_route`.
+    pub best_walk: Option<(usize, Route)>,
 }
 
 impl Training {
@@ -263,6 +270,9 @@ struct Step {
     goal: bool,
 }
 
+/// Marks a cell that is not on the loop-erased path.
+const OFF_PATH: u32 = u32::MAX;
+
 /// Trains an agent on `maze` with `rewards`. Parameters are checked first;
 /// the maze's goal is reachable by construction of [`Maze`].
 pub fn train(
@@ -272,21 +282,34 @@ pub fn train(
 ) -> Result<Training, ConfigError> {
     config.validate()?;
     let steps_table = step_table(maze, rewards)?;
+    // One specialised loop per rule, so the hot loop has no rule branch.
+    Ok(match config.algorithm {
+        Algorithm::QLearning => run::<false>(maze, config, &steps_table),
+        Algorithm::Sarsa => run::<true>(maze, config, &steps_table),
+    })
+}
+
+fn run<const SARSA: bool>(maze: &Maze, config: &Config, steps_table: &[Step]) -> Training {
     let n = maze.cell_count();
     let mut q = vec![[0.0f64; 4]; n];
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+    let greedy = GreedyThreshold::new(config.greedy);
     let start = maze.index(maze.start()) as u32;
-    let (alpha, gamma, greedy) = (config.alpha, config.gamma, config.greedy);
-    let sarsa = config.algorithm == Algorithm::Sarsa;
+    let (alpha, gamma) = (config.alpha, config.gamma);
 
     let mut episodes = Vec::with_capacity(config.episodes);
-    let mut path: Vec<u32> = Vec::new();
+    // The episode's cells as walked (border bumps and blocked moves stay
+    // put and are not recorded), and its chronological loop erasure.
+    let mut walk: Vec<u32> = Vec::new();
+    let mut erased: Vec<u32> = Vec::new();
+    let mut position = vec![OFF_PATH; n];
     let mut best: Option<(usize, Vec<u32>)> = None;
+    let mut best_walk: Option<(usize, Vec<u32>)> = None;
 
     for episode in 0..config.episodes {
         let mut s = start;
-        path.clear();
-        path.push(s);
+        walk.clear();
+        walk.push(s);
         let (mut steps, mut cost, mut reward_sum) = (0usize, 0.0f64, 0.0f64);
         let mut a = choose(&q[s as usize], greedy, &mut rng);
         let end = loop {
@@ -299,43 +322,44 @@ pub fn train(
             // episode goes on, as the reference code does.
             let (target, next_a) = if step.ends {
                 (step.reward, 0)
+            } else if SARSA {
+                let na = choose(&q[next], greedy, &mut rng);
+                (step.reward + gamma * q[next][na], na)
             } else {
-                let na = if sarsa {
-                    choose(&q[next], greedy, &mut rng)
-                } else {
-                    0
-                };
-                let future = if sarsa { q[next][na] } else { max4(&q[next]) };
-                (step.reward + gamma * future, na)
+                (step.reward + gamma * max4(&q[next]), 0)
             };
             let qa = &mut q[s as usize][a];
             *qa += alpha * (target - *qa);
             cost += *qa;
             if step.ends {
                 break if step.goal {
-                    path.push(step.next);
+                    walk.push(step.next);
                     EpisodeEnd::Goal
                 } else {
                     EpisodeEnd::Obstacle
                 };
             }
             if step.next != s {
-                path.push(step.next);
+                walk.push(step.next);
             }
             s = step.next;
             if steps >= config.max_steps_per_episode {
                 break EpisodeEnd::Truncated;
             }
-            a = if sarsa {
+            a = if SARSA {
                 next_a
             } else {
                 choose(&q[next], greedy, &mut rng)
             };
         };
         if end == EpisodeEnd::Goal {
-            let moves = path.len() - 1;
-            if best.as_ref().is_none_or(|(_, b)| moves < b.len() - 1) {
-                best = Some((episode, path.clone()));
+            let moves = walk.len() - 1;
+            if best_walk.as_ref().is_none_or(|(_, b)| moves < b.len() - 1) {
+                best_walk = Some((episode, walk.clone()));
+            }
+            erase_loops(&walk, &mut erased, &mut position);
+            if best.as_ref().is_none_or(|(_, b)| erased.len() < b.len()) {
+                best = Some((episode, erased.clone()));
             }
         }
         episodes.push(EpisodeStats {
@@ -346,16 +370,14 @@ pub fn train(
         });
     }
 
+    let to_route = |p: Vec<u32>| {
+        Route::from_cells_unchecked(p.into_iter().map(|i| maze.cell(i as usize)).collect())
+    };
     let (best_episode, best_route) = match best {
-        Some((e, p)) => (
-            Some(e),
-            Some(Route::from_cells_unchecked(
-                p.into_iter().map(|i| maze.cell(i as usize)).collect(),
-            )),
-        ),
+        Some((e, p)) => (Some(e), Some(to_route(p))),
         None => (None, None),
     };
-    Ok(Training {
+    Training {
         q: QTable {
             width: maze.width(),
             rows: q,
@@ -363,7 +385,30 @@ pub fn train(
         episodes,
         best_route,
         best_episode,
-    })
+        best_walk: best_walk.map(|(e, p)| (e, to_route(p))),
+    }
+}
+
+/// Chronological loop erasure of `walk` into `erased`: whenever the walk
+/// comes back to a cell, the loop since its last visit is cut. `position`
+/// (one slot per cell, all [`OFF_PATH`]) is left as it was found.
+fn erase_loops(walk: &[u32], erased: &mut Vec<u32>, position: &mut [u32]) {
+    erased.clear();
+    for &c in walk {
+        let at = position[c as usize];
+        if at == OFF_PATH {
+            position[c as usize] = erased.len() as u32;
+            erased.push(c);
+        } else {
+            for &cut in &erased[at as usize + 1..] {
+                position[cut as usize] = OFF_PATH;
+            }
+            erased.truncate(at as usize + 1);
+        }
+    }
+    for &c in erased.iter() {
+        position[c as usize] = OFF_PATH;
+    }
 }
 
 fn step_table(maze: &Maze, rewards: &impl RewardScheme) -> Result<Vec<Step>, ConfigError> {
@@ -398,34 +443,101 @@ fn step_table(maze: &Maze, rewards: &impl RewardScheme) -> Result<Vec<Step>, Con
     Ok(table)
 }
 
+/// Largest of four values. Q values are always finite (rewards are
+/// checked, alpha and gamma bounded), so plain comparisons do.
 #[inline]
 fn max4(row: &[f64; 4]) -> f64 {
-    row[0].max(row[1]).max(row[2].max(row[3]))
+    let a = if row[0] > row[1] { row[0] } else { row[1] };
+    let b = if row[2] > row[3] { row[2] } else { row[3] };
+    if a > b { a } else { b }
 }
 
-/// Epsilon-greedy choice with uniformly random tie breaking, drawn as the
-/// reference code does: one uniform number against `greedy`, then one
-/// choice among the tied (or all) actions.
-#[inline]
-fn choose(row: &[f64; 4], greedy: f64, rng: &mut ChaCha8Rng) -> usize {
-    if rng.random::<f64>() < greedy {
-        let m = max4(row);
-        let mut ties = [0usize; 4];
+/// The greedy probability as a threshold on a uniform 32-bit number:
+/// `P(u < threshold) = greedy` to within 2^-33 (the reference's float
+/// comparison resolves 2^-53; no difference at any rate that matters).
+#[derive(Debug, Clone, Copy)]
+struct GreedyThreshold(u64);
+
+impl GreedyThreshold {
+    fn new(greedy: f64) -> Self {
+        // greedy is in [0, 1] (checked): 0 never, 2^32 always.
+        Self((greedy * 4_294_967_296.0).round() as u64)
+    }
+}
+
+/// For each 4-bit mask of tied actions, the actions it holds in order.
+const TIED: [[u8; 4]; 16] = {
+    let mut t = [[0u8; 4]; 16];
+    let mut mask = 0;
+    while mask < 16 {
         let mut n = 0;
-        for (i, &v) in row.iter().enumerate() {
-            if v == m {
-                ties[n] = i;
+        let mut i = 0;
+        while i < 4 {
+            if mask & (1 << i) != 0 {
+                t[mask][n] = i as u8;
                 n += 1;
             }
+            i += 1;
         }
-        if n == 1 {
-            ties[0]
-        } else {
-            ties[rng.random_range(0..n)]
-        }
-    } else {
-        rng.random_range(0..4)
+        mask += 1;
     }
+    t
+};
+
+/// Number of actions in each 4-bit mask.
+const TIES: [u8; 16] = {
+    let mut t = [0u8; 16];
+    let mut mask = 0;
+    while mask < 16 {
+        t[mask] = (mask as u32).count_ones() as u8;
+        mask += 1;
+    }
+    t
+};
+
+/// `2^32 mod n` for n = 0..=4 (0 and 1 unused): the biased low halves of
+/// Lemire's multiply-shift, precomputed so the hot loop never divides.
+const LEMIRE_REJECT: [u64; 5] = {
+    let mut t = [0u64; 5];
+    let mut n = 2;
+    while n < 5 {
+        t[n] = (1u64 << 32) % n as u64;
+        n += 1;
+    }
+    t
+};
+
+/// Epsilon-greedy choice with uniformly random tie breaking, as the
+/// reference code does (a uniform number against `greedy`, then a uniform
+/// choice among the tied, or all, actions), from one 64-bit draw: the low
+/// half decides greedy or not, the high half picks the action by Lemire's
+/// multiply-shift; the rare draws it cannot map without bias (fewer than 4
+/// in 2^32) take a fresh exact draw instead.
+#[inline(always)]
+fn choose(row: &[f64; 4], greedy: GreedyThreshold, rng: &mut ChaCha8Rng) -> usize {
+    let r = rng.next_u64();
+    let (explore_u, pick_u) = (r & 0xffff_ffff, r >> 32);
+    let (mask, n) = if explore_u < greedy.0 {
+        let m = max4(row);
+        let mask = (row[0] == m) as usize
+            | ((row[1] == m) as usize) << 1
+            | ((row[2] == m) as usize) << 2
+            | ((row[3] == m) as usize) << 3;
+        (mask, TIES[mask] as u64)
+    } else {
+        (0b1111, 4)
+    };
+    if n == 1 {
+        return TIED[mask][0] as usize;
+    }
+    let wide = pick_u * n;
+    // Lemire: the low 32 bits below 2^32 mod n mark the biased draws.
+    let k = if (wide & 0xffff_ffff) < LEMIRE_REJECT[n as usize] {
+        rng.random_range(0..n as usize)
+    } else {
+        (wide >> 32) as usize
+    };
+    TIED[mask][k] as usize
 }
 
 #[cfg(test)]
@@ -513,6 +625,51 @@ mod tests {
         assert_eq!(a, b);
         let c = train(&maze, &Config { seed: 1, ..cfg }, &r).unwrap();
         assert_ne!(a.episodes, c.episodes);
+    }
+
+    #[test]
+    fn loop_erasure_cuts_every_return_and_restores_its_scratch() {
+        let mut erased = Vec::new();
+        let mut position = vec![OFF_PATH; 10];
+        // 0 1 2 1 3 4 3 5: the loops 1-2-1 and 3-4-3 go.
+        erase_loops(&[0, 1, 2, 1, 3, 4, 3, 5], &mut erased, &mut position);
+        assert_eq!(erased, [0, 1, 3, 5]);
+        assert!(position.iter().all(|&p| p == OFF_PATH));
+        // A loop back to the start, and nested loops.
+        erase_loops(&[0, 1, 0, 2, 3, 4, 3, 2, 6], &mut erased, &mut position);
+        assert_eq!(erased, [0, 2, 6]);
+        erase_loops(&[7], &mut erased, &mut position);
+        assert_eq!(erased, [7]);
+    }
+
+    #[test]
+    fn choice_frequencies_follow_greedy_and_break_ties_uniformly() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let n = 200_000;
+        // Two tied best actions (right, left), greedy 0.9: each gets
+        // 0.45 + 0.025, the others 0.025.
+        let row = [0.0, -1.0, 0.5, 0.5];
+        let g = GreedyThreshold::new(0.9);
+        let mut counts = [0usize; 4];
+        for _ in 0..n {
+            counts[choose(&row, g, &mut rng)] += 1;
+        }
+        let expect = [0.025, 0.025, 0.475, 0.475];
+        for (c, e) in counts.iter().zip(expect) {
+            let f = *c as f64 / n as f64;
+            // Five standard deviations of a binomial share.
+            let sd = (e * (1.0 - e) / n as f64).sqrt();
+            assert!((f - e).abs() < 5.0 * sd, "{counts:?}");
+        }
+        // Greedy 1 never explores; greedy 0 ignores the values.
+        let one = GreedyThreshold::new(1.0);
+        assert!((0..10_000).all(|_| choose(&[0.0, 0.0, 1.0, 0.0], one, &mut rng) == 2));
+        let zero = GreedyThreshold::new(0.0);
+        let mut seen = [false; 4];
+        for _ in 0..1000 {
+            seen[choose(&[0.0, 0.0, 1.0, 0.0], zero, &mut rng)] = true;
+        }
+        assert_eq!(seen, [true; 4]);
     }
 
     #[test]

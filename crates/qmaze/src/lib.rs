@@ -10,7 +10,8 @@
 //!   scheme is the reference code's ([`ReferenceRewards`]), the paper's text
 //!   ([`PaperRewards`]) or any [`RewardScheme`].
 //! - [`Training`]: the Q-table, per-episode steps / cost / reward, the
-//!   shortest successful route seen in training and the greedy route after.
+//!   shortest route found in training (a successful walk with its loops cut
+//!   out) and the greedy route after.
 //! - [`Route`]: cells, reference pixel coordinates, metric waypoints and
 //!   straight [`HeadingSegment`]s; [`Geometry`] maps pixels to the world
 //!   frame (x east, y north, origin at the start cell's centre, metres) and
