@@ -201,6 +201,8 @@ pub struct Model {
     conns: Vec<BuiltConn>,
     probes: Vec<(ProbeTarget, Option<Discrete>, Option<Vec<f64>>)>,
     order: Vec<Obj>,
+    /// Connections with a zero-order-hold synapse (advanced after all objects).
+    delayed: Vec<usize>,
     incoming: Vec<Vec<usize>>,
     outgoing: Vec<Vec<usize>>,
 }
@@ -297,7 +299,22 @@ impl Model {
             .probes
             .iter()
             .map(|p| {
-                let filter = p.synapse.map(|s| s.discretise(dt_s)).transpose()?;
+                // Probes filter without delay: the recording at t includes the
+                // sample at t (a zero-order hold's weight moves to the current sample).
+                let filter = p
+                    .synapse
+                    .map(|s| s.discretise(dt_s))
+                    .transpose()?
+                    .map(|f| Discrete {
+                        b_prev: if f.hold == Hold::Zero { 0.0 } else { f.b_prev },
+                        b_now: if f.hold == Hold::Zero {
+                            f.b_prev
+                        } else {
+                            f.b_now
+                        },
+                        hold: Hold::Linear,
+                        ..f
+                    });
                 let decoders = match p.target {
                     ProbeTarget::Decoded(e) => {
                         let ens = &ensembles[e.0];
@@ -355,6 +372,7 @@ impl Model {
                 object: format!("{stuck:?}"),
             });
         }
+        let delayed = (0..conns.len()).filter(|&ci| conns[ci].delayed()).collect();
         Ok(Self {
             dt_s,
             nodes,
@@ -364,6 +382,7 @@ impl Model {
             conns,
             probes,
             order,
+            delayed,
             incoming,
             outgoing,
         })
@@ -538,10 +557,17 @@ impl Model {
             // Gather the input: the sum of what the incoming connections deliver.
             {
                 let x = &mut state.obj_in[oi];
-                x.fill(0.0);
-                for &ci in &self.incoming[oi] {
-                    for (a, b) in x.iter_mut().zip(&state.conn_buf[ci]) {
-                        *a += b;
+                match self.incoming[oi].as_slice() {
+                    [] => {}
+                    // One input (the common case): its value (0 + value, up to the sign of zero).
+                    &[ci] => x.copy_from_slice(&state.conn_buf[ci]),
+                    many => {
+                        x.fill(0.0);
+                        for &ci in many {
+                            for (a, b) in x.iter_mut().zip(&state.conn_buf[ci]) {
+                                *a += b;
+                            }
+                        }
                     }
                 }
             }
@@ -616,8 +642,8 @@ impl Model {
             }
         }
         // Zero-order-hold synapses: advance now, seen by their targets next step.
-        for (ci, c) in self.conns.iter().enumerate() {
-            if let (true, Some(f), Some(fs)) = (c.delayed(), &c.filter, &mut state.filters[ci]) {
+        for &ci in &self.delayed {
+            if let (Some(f), Some(fs)) = (&self.conns[ci].filter, &mut state.filters[ci]) {
                 fs.step(f, &state.conn_u[ci]);
                 state.conn_buf[ci].copy_from_slice(&fs.y);
             }
@@ -719,18 +745,7 @@ impl Model {
             }
             match (filter, fs) {
                 (Some(f), Some(fs)) => {
-                    // Probes filter without delay: the recording at t includes the sample at t.
-                    let f_now = Discrete {
-                        b_prev: if f.hold == Hold::Zero { 0.0 } else { f.b_prev },
-                        b_now: if f.hold == Hold::Zero {
-                            f.b_prev
-                        } else {
-                            f.b_now
-                        },
-                        hold: Hold::Linear,
-                        ..*f
-                    };
-                    fs.step(&f_now, buf);
+                    fs.step(f, buf);
                     data.extend_from_slice(&fs.y);
                 }
                 _ => data.extend_from_slice(buf),
