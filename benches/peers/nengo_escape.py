@@ -7,7 +7,8 @@ strikes (-171..171 deg, each held `hold` seconds, one after the other in one
 run), and prints timings and errors as one JSON line per size. Build and run
 are timed apart (the run excludes the build, as on the snn side), each as
 wall time and as process CPU time (time.process_time: every thread, so
-numpy's BLAS threads count too).
+numpy's BLAS threads count too). Nengo's decoder cache is switched off: with
+it, every build after the first would load the decoders instead of solving.
 
 Usage: python nengo_escape.py --neurons 100 [--neurons 5000] [--hold 0.4]
 """
@@ -18,6 +19,10 @@ import time
 
 import nengo
 import numpy as np
+
+# Nengo caches solved decoders on disk and reuses them on the next build of
+# the same ensemble; snn solves every time. Off, so both builds solve.
+nengo.rc["decoder_cache"]["enabled"] = "False"
 
 
 def strikes_deg():
@@ -75,6 +80,7 @@ def run(n, hold, seed, reg):
         "mae_deg": float(np.mean(np.abs(preds + strikes))),
         "per_step_mae_deg": float(np.mean(step_err)),
         "nengo": nengo.__version__,
+        "decoder_cache": nengo.rc["decoder_cache"]["enabled"],
     }
 
 
