@@ -1085,3 +1085,50 @@ pub(crate) fn steps_for(duration_s: f64, dt_s: f64) -> Result<u64, SnnError> {
     }
     Ok((duration_s / dt_s).round() as u64)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::network::EnsembleSpec;
+
+    #[test]
+    fn fused_currents_step_exactly_like_precomputed_ones() {
+        // The step loop computes 1-D and 2-D currents inside the LIF update;
+        // it must match BuiltEnsemble::currents followed by a plain step bit
+        // for bit, or decoders and spikes would disagree.
+        for d in [1, 2] {
+            let spec = EnsembleSpec::new(70, d);
+            let ens = build_ensemble(&spec, 11, 0.001).unwrap();
+            let stepper = Stepper::new(ens.neuron_type, 0.001);
+            let v0: Vec<f64> = (0..70).map(|i| (i as f64 * 0.37).fract()).collect();
+            let (mut fused, mut plain) = (NeuronState::new(v0.clone()), NeuronState::new(v0));
+            let (mut out_f, mut out_p, mut j) = (vec![0.0; 70], vec![0.0; 70], vec![0.0; 70]);
+            for step in 0..3000 {
+                let t = step as f64 * 0.001;
+                let x = [(7.0 * t).sin(), (3.0 * t).cos()];
+                let n = ens.n_neurons;
+                if d == 1 {
+                    let src = Encoded1 {
+                        bias: &ens.bias,
+                        enc: &ens.scaled_encoders,
+                        x: x[0],
+                    };
+                    stepper.step_with(&src, &mut out_f, &mut fused);
+                } else {
+                    let src = Encoded2 {
+                        bias: &ens.bias,
+                        enc0: &ens.encoder_columns[..n],
+                        enc1: &ens.encoder_columns[n..],
+                        x,
+                    };
+                    stepper.step_with(&src, &mut out_f, &mut fused);
+                }
+                ens.currents(&x[..d], &mut j);
+                stepper.step(&j, &mut out_p, &mut plain);
+                assert_eq!(out_f, out_p, "d {d} step {step}");
+                assert_eq!(fused.voltage, plain.voltage, "d {d} step {step}");
+                assert_eq!(fused.spiked(), plain.spiked());
+            }
+        }
+    }
+}
