@@ -3,15 +3,17 @@
 //!
 //! ```sh
 //! cargo run --release --example soak -- --minutes 10 --seed 1
+//! cargo run --release --example soak -- --minutes 10 --fast   # WalkerConfig::fast()
 //! ```
 
 use std::time::Instant;
 
 use clap::Parser;
-use gait_core::{BodyCommand, GaitKind};
+use cpu_time::ProcessTime;
+use gait_core::{BodyCommand, GaitKind, GaitMode};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use sim_rapier::Walker;
+use sim_rapier::{RobotDescription, Walker, WalkerConfig};
 
 /// Command-line arguments.
 #[derive(Debug, Parser)]
@@ -26,14 +28,24 @@ struct Args {
     /// Random seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Use `WalkerConfig::fast()` (dt 1/60, one solver iteration).
+    #[arg(long)]
+    fast: bool,
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args = Args::parse();
     let mut rng = ChaCha8Rng::seed_from_u64(args.seed);
-    let mut walker = Walker::hexapod(GaitKind::Tripod.gait())?;
+    let mut config = if args.fast {
+        WalkerConfig::fast()
+    } else {
+        WalkerConfig::default()
+    };
+    config.engine.mode = GaitMode::Fixed(GaitKind::Tripod.gait());
+    let mut walker = Walker::new(RobotDescription::hexapod()?, config)?;
     let segments = (args.minutes * 60.0 / args.change_every_s).ceil() as usize;
     let start = Instant::now();
+    let cpu_start = ProcessTime::now();
     for k in 0..segments {
         let command = BodyCommand::new(
             rng.random_range(-0.08..0.15),
@@ -56,11 +68,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     let summary = walker.summary();
+    let cpu_s = cpu_start.elapsed().as_secs_f64();
     println!(
-        "soak: {:.0} s simulated in {:.1} s ({:.0}x real time), {} physics steps, falls {}, path {:.1} m, height {:.4}..{:.4} m",
+        "soak: {:.0} s simulated in {:.1} s wall, {cpu_s:.1} s CPU ({:.0}x real time on one core), {} physics steps, falls {}, path {:.1} m, height {:.4}..{:.4} m",
         summary.duration_s,
         start.elapsed().as_secs_f64(),
-        summary.duration_s / start.elapsed().as_secs_f64(),
+        summary.duration_s / cpu_s,
         summary.physics_steps,
         summary.falls,
         summary.path_length_m,
