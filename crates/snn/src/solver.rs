@@ -88,27 +88,27 @@ fn blocked_cholesky(mut g: DMatrix<f64>) -> Option<DMatrix<f64>> {
         g.view_mut((k, k), (kb, kb)).copy_from(&l11);
         let rest = n - k - kb;
         if rest > 0 {
-            // L21 = G21 L11^-T, i.e. L11 L21^T = G21^T.
-            let mut l21t = g.view((k + kb, k), (rest, kb)).transpose();
-            if !l11.solve_lower_triangular_mut(&mut l21t) {
+            // L21 = G21 L11^-T as one matrix product with the inverse of the
+            // small factor (a triangular solve with `rest` right-hand sides
+            // would run at a fraction of the product's speed).
+            let mut inv = DMatrix::<f64>::identity(kb, kb);
+            if !l11.solve_lower_triangular_mut(&mut inv) {
                 return None;
             }
-            let l21 = l21t.transpose();
+            let l21 = g.view((k + kb, k), (rest, kb)) * inv.transpose();
             g.view_mut((k + kb, k), (rest, kb)).copy_from(&l21);
-            // G22 -= L21 L21^T on and below the diagonal, block column by block column.
-            let starts: Vec<usize> = (0..rest).step_by(BLOCK).collect();
-            let updates: Vec<(usize, DMatrix<f64>)> = starts
-                .par_iter()
-                .map(|&j| {
-                    let w = BLOCK.min(rest - j);
-                    (j, l21.rows(j, rest - j) * l21t.columns(j, w))
-                })
-                .collect();
-            for (j, u) in updates {
-                let w = u.ncols();
-                let mut v = g.view_mut((k + kb + j, k + kb + j), (rest - j, w));
-                v -= &u;
-            }
+            // G22 -= L21 L21^T on and below the diagonal, in place, block
+            // column by block column (disjoint slices of the storage) in parallel.
+            let l21t = DMatrixView::from_slice_with_strides(l21.as_slice(), kb, rest, rest, 1);
+            g.as_mut_slice()[(k + kb) * n..]
+                .par_chunks_mut(BLOCK * n)
+                .enumerate()
+                .for_each(|(b, cols)| {
+                    let (j, w) = (b * BLOCK, cols.len() / n);
+                    DMatrixViewMut::from_slice(cols, n, w)
+                        .rows_mut(k + kb + j, rest - j)
+                        .gemm(-1.0, &l21.rows(j, rest - j), &l21t.columns(j, w), 1.0);
+                });
         }
         k += kb;
     }
