@@ -45,6 +45,11 @@ pub struct SimConfig {
     /// Solver iterations per step (rapier's substeps: each one rebuilds the multibody
     /// mass matrix, the dominant cost).
     pub solver_iterations: usize,
+    /// Velocity-solver (PGS) passes per solver iteration (rapier's
+    /// `num_internal_pgs_iterations`). They reuse the iteration's mass matrix, so they cost
+    /// little; with a single iteration per step the 18 servo rows and the foot contacts need
+    /// several passes to converge (one leaves the body bouncing on its legs).
+    pub velocity_iterations: usize,
     /// Typical size of the robot's parts, metres (rapier's `length_unit`): contacts are
     /// predicted within 2 % of it. rapier's default, 1 m, suits metre-sized bodies and here
     /// makes every link within 2 cm of the ground a speculative contact.
@@ -66,6 +71,7 @@ impl Default for SimConfig {
         Self {
             dt_s: 1.0 / 240.0,
             solver_iterations: 2,
+            velocity_iterations: 1,
             length_unit_m: 0.1,
             servo: ServoParams::default(),
             ground_friction: 1.0,
@@ -78,14 +84,27 @@ impl Default for SimConfig {
 
 impl SimConfig {
     /// The throughput preset: dt 1/60 s with one solver iteration (one multibody mass
-    /// matrix per 1/60 s instead of eight), everything else as the default. Stable and
-    /// walking at the same speed, but coarser contact and servo dynamics: see
-    /// [`crate::WalkerConfig::fast`].
+    /// matrix per 1/60 s instead of eight) and 8 velocity passes on it, servo damping
+    /// compensated for the longer step, everything else as the default. See
+    /// [`crate::WalkerConfig::fast`] for what it costs in accuracy.
     pub fn fast() -> Self {
+        let default = Self::default();
+        let dt_s = 1.0 / 60.0;
+        // rapier's implicit motor damps the joint velocity by damping + substep * stiffness:
+        // keep that sum at the default's (substep 1/480 s), or the servos are 1.8 times as
+        // damped and lag the gait (2.25 + 150/480 - 150/60 = 0.0625 N·m·s/rad).
+        let default_substep_s = default.dt_s / default.solver_iterations as f32;
+        let servo = ServoParams {
+            damping_nms_per_rad: default.servo.damping_nms_per_rad
+                + default.servo.stiffness_nm_per_rad * (default_substep_s - dt_s),
+            ..default.servo
+        };
         Self {
-            dt_s: 1.0 / 60.0,
+            dt_s,
             solver_iterations: 1,
-            ..Self::default()
+            velocity_iterations: 8,
+            servo,
+            ..default
         }
     }
 
@@ -149,12 +168,17 @@ impl SimConfig {
                 });
             }
         }
-        if self.solver_iterations == 0 {
-            return Err(SimError::BadParameter {
-                name: "solver_iterations",
-                value: 0.0,
-                why: "must be >= 1",
-            });
+        for (name, n) in [
+            ("solver_iterations", self.solver_iterations),
+            ("velocity_iterations", self.velocity_iterations),
+        ] {
+            if n == 0 {
+                return Err(SimError::BadParameter {
+                    name,
+                    value: 0.0,
+                    why: "must be >= 1",
+                });
+            }
         }
         Ok(())
     }
@@ -256,6 +280,7 @@ impl Sim {
         world.gravity = Vector::new(0.0, 0.0, -9.81);
         world.integration_parameters.dt = config.dt_s;
         world.integration_parameters.num_solver_iterations = config.solver_iterations;
+        world.integration_parameters.num_internal_pgs_iterations = config.velocity_iterations;
         world.integration_parameters.length_unit = config.length_unit_m;
 
         let ground = world.insert_body(RigidBodyBuilder::fixed());

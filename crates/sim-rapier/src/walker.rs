@@ -55,10 +55,12 @@ impl Default for WalkerConfig {
 
 impl WalkerConfig {
     /// The throughput preset: [`SimConfig::fast`] physics (dt 1/60 s, one solver
-    /// iteration) with gait-core ticking every physics step (60 Hz control). About 4x
-    /// the default's throughput (over 100x real time on one core); what it costs in
-    /// accuracy is measured in the README (the measured stance grows by 0.05-0.08 of
-    /// the cycle and the body bobs about three times as much).
+    /// iteration with 8 velocity passes, servo damping compensated for the step) with
+    /// gait-core ticking every physics step (60 Hz control). About 4x the default's
+    /// throughput (over 100x real time on one core); what it costs in accuracy is
+    /// measured in the README (the measured stance is about 0.04 of the cycle longer:
+    /// the neighbour's touch-down is sensed a 60 Hz tick later, and the lifting foot
+    /// stays loaded for a tick).
     pub fn fast() -> Self {
         Self {
             sim: SimConfig::fast(),

@@ -80,6 +80,17 @@ fn bad_config_is_a_typed_error() {
         Sim::new(d.clone(), config, pose),
         Err(SimError::BadParameter { name: "dt_s", .. })
     ));
+    let config = SimConfig {
+        velocity_iterations: 0,
+        ..SimConfig::fast()
+    };
+    assert!(matches!(
+        Sim::new(d.clone(), config, pose),
+        Err(SimError::BadParameter {
+            name: "velocity_iterations",
+            ..
+        })
+    ));
     let mut config = SimConfig::default();
     config.servo.stiffness_nm_per_rad = -1.0;
     assert!(matches!(

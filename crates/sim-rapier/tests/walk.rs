@@ -36,7 +36,7 @@ fn tripod_walks_fast_level_and_straight_with_nominal_duty_factor() {
 }
 
 #[test]
-fn fast_preset_walks_like_the_default_with_a_longer_measured_stance() {
+fn fast_preset_walks_like_the_default_with_nominal_duty_factor() {
     let mut config = WalkerConfig::fast();
     config.engine.mode = GaitMode::Fixed(Gait::tripod());
     let mut w = Walker::new(RobotDescription::hexapod().unwrap(), config).unwrap();
@@ -52,12 +52,13 @@ fn fast_preset_walks_like_the_default_with_a_longer_measured_stance() {
         s.height_range_m
     );
     assert!(s.heading_change_deg.abs() < 5.0, "{}", s.heading_change_deg);
-    // The price of dt 1/60 (README): coarser servo and contact dynamics keep the feet
-    // loaded longer, so the measured stance exceeds the nominal 0.5 by up to about 0.1
-    // (the default configuration stays within the 0.05).
+    // The tolerance, as for the default. With one velocity pass per step instead
+    // of the preset's eight the body bounces on its legs (height spread 4 mm), and with
+    // the default's servo damping the lifting feet lag: either breaks this.
     for (leg, d) in s.duty_factor_measured.iter().enumerate() {
-        assert!((d - 0.5).abs() < 0.12, "leg {leg} duty factor {d}");
+        assert!((d - 0.5).abs() <= 0.05, "leg {leg} duty factor {d}");
     }
+    assert!(s.height_std_m < 1e-3, "height spread {} m", s.height_std_m);
 }
 
 #[test]
