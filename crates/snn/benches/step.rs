@@ -3,26 +3,16 @@
 //! `perf record -g target/release/deps/step-* --bench --profile-time 5`.
 
 use std::hint::black_box;
-use std::sync::Arc;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use snn::Signal;
 use snn::escape::{EscapeConfig, EscapeNetwork, benchmark_strikes_deg};
 
 fn step(c: &mut Criterion) {
     let mut net = EscapeNetwork::build(&EscapeConfig::default()).expect("builds");
-    let strikes = Arc::new(benchmark_strikes_deg());
-    let cerci = net.cerci();
-    let sim = net.simulator_mut();
     // The bench's sequential input: each strike held 0.4 s, one after another.
-    sim.set_input(
-        cerci,
-        Signal::Function(Arc::new(move |t, out: &mut [f64]| {
-            let k = ((t / 0.4) as usize) % strikes.len();
-            out[0] = strikes[k] / 180.0;
-        })),
-    )
-    .expect("input");
+    net.present_in_sequence(&benchmark_strikes_deg())
+        .expect("input");
+    let sim = net.simulator_mut();
     // From a reset each time, so the probe's recording stays 1000 rows long.
     c.bench_function("escape 4x100: reset + 1000 steps", |b| {
         b.iter(|| {

@@ -10,13 +10,12 @@
 //! the best of 20 builds and 3 runs for networks up to 1000 neurons per
 //! stage.
 
-use std::sync::Arc;
 use std::time::Instant;
 
 use cpu_time::{ProcessTime, ThreadTime};
 
+use snn::SnnError;
 use snn::escape::{EscapeConfig, EscapeNetwork, benchmark_strikes_deg};
-use snn::{Signal, SnnError};
 
 fn main() -> Result<(), SnnError> {
     let mut args = std::env::args().skip(1);
@@ -47,18 +46,9 @@ fn main() -> Result<(), SnnError> {
 
     // Sequential, single thread: one simulator, the cerci input steps
     // through the strikes like the Nengo script's input node.
-    let seq_strikes = Arc::new(strikes.clone());
-    let cerci = net.cerci();
+    net.present_in_sequence(&strikes)?;
     let probe = net.pivot_probe();
     let sim = net.simulator_mut();
-    let s2 = seq_strikes.clone();
-    sim.set_input(
-        cerci,
-        Signal::Function(Arc::new(move |t, out: &mut [f64]| {
-            let k = ((t / hold_s - 1e-9) as usize).min(s2.len() - 1);
-            out[0] = s2[k] / 180.0;
-        })),
-    )?;
     let duration_s = hold_s * strikes.len() as f64;
     let (mut seq_wall_s, mut seq_cpu_s) = (f64::INFINITY, f64::INFINITY);
     for _ in 0..repeats.min(3) {

@@ -2,11 +2,10 @@
 //! `perf stat -e cycles:u,instructions:u target/release/examples/step_profile 100 100000`
 //! (neurons per stage, steps; the strikes change every 400 steps as in the bench).
 
-use std::sync::Arc;
 use std::time::Instant;
 
+use snn::SnnError;
 use snn::escape::{EscapeConfig, EscapeNetwork, benchmark_strikes_deg};
-use snn::{Signal, SnnError};
 
 fn main() -> Result<(), SnnError> {
     let mut args = std::env::args().skip(1);
@@ -19,16 +18,8 @@ fn main() -> Result<(), SnnError> {
         neurons_per_stage: n,
         ..EscapeConfig::default()
     })?;
-    let strikes = Arc::new(benchmark_strikes_deg());
-    let cerci = net.cerci();
+    net.present_in_sequence(&benchmark_strikes_deg())?;
     let sim = net.simulator_mut();
-    sim.set_input(
-        cerci,
-        Signal::Function(Arc::new(move |t, out: &mut [f64]| {
-            let k = ((t / 0.4) as usize) % strikes.len();
-            out[0] = strikes[k] / 180.0;
-        })),
-    )?;
     let t0 = Instant::now();
     sim.run_steps(steps);
     let wall_s = t0.elapsed().as_secs_f64();

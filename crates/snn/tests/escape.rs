@@ -374,3 +374,25 @@ fn bad_input_gives_typed_errors() {
         Err(SnnError::DimensionMismatch { .. })
     ));
 }
+
+#[test]
+fn strikes_presented_in_sequence_are_each_turned_away_in_their_window() {
+    // Two strikes held 0.4 s each, then the first again: the pivot's mean
+    // over the second half of each window is the turn away from that strike.
+    let mut net = EscapeNetwork::build(&EscapeConfig::default()).unwrap();
+    assert!(net.present_in_sequence(&[]).is_err());
+    net.present_in_sequence(&[-90.0, 90.0]).unwrap();
+    let probe = net.pivot_probe();
+    let sim = net.simulator_mut();
+    sim.run(1.2).unwrap();
+    let data = sim.data(probe).unwrap();
+    let per = data.len() / 3;
+    for (k, strike) in [-90.0, 90.0, -90.0].into_iter().enumerate() {
+        let w = &data[k * per + per / 2..(k + 1) * per];
+        let pivot_deg = 180.0 * w.iter().sum::<f64>() / w.len() as f64;
+        assert!(
+            (pivot_deg + strike).abs() < 10.0,
+            "window {k}: {pivot_deg} for {strike}"
+        );
+    }
+}

@@ -333,6 +333,29 @@ impl EscapeNetwork {
         })
     }
 
+    /// Sets the cerci input to present `strikes_deg` one after another in
+    /// this network's simulator, each held `hold_s` (the strike held during
+    /// `(k hold, (k + 1) hold]`) and encoded with the network's codec, then
+    /// from the first again: the sequential run Nengo's input node does, for
+    /// timing and profiling with [`Simulator::run`].
+    pub fn present_in_sequence(&mut self, strikes_deg: &[f64]) -> Result<(), SnnError> {
+        count("strikes", strikes_deg.len())?;
+        let codec = self.config.codec;
+        let d = codec.dimensions();
+        let mut encoded = vec![0.0; d * strikes_deg.len()];
+        for (s, out) in strikes_deg.iter().zip(encoded.chunks_mut(d)) {
+            codec.encode(*s, out)?;
+        }
+        let (hold_s, n) = (self.config.hold_s, strikes_deg.len());
+        self.sim.set_input(
+            self.cerci,
+            Signal::Function(Arc::new(move |t, out: &mut [f64]| {
+                let k = ((t / hold_s - 1e-9) as usize) % n;
+                out.copy_from_slice(&encoded[k * d..(k + 1) * d]);
+            })),
+        )
+    }
+
     /// The network's turn for one strike (one trial of `hold_s`).
     pub fn predict_deg(&mut self, strike_deg: f64) -> Result<f64, SnnError> {
         let trial = self.trial_for(strike_deg, self.trials_run)?;
