@@ -1,18 +1,17 @@
 //! Closed-loop walking in physics: the checks with physical tolerances.
 
 use gait_core::{BodyCommand, Gait, GaitMode};
-use sim_rapier::{RobotDescription, SimError, Walker, WalkerConfig};
+use sim_rapier::{RobotDescription, SimError, Summary, Walker, WalkerConfig};
 
 /// The default walking command of the examples and tests: 0.15 m/s forward.
 fn forward() -> BodyCommand {
     BodyCommand::new(0.15, 0.0, 0.0).unwrap()
 }
 
-#[test]
-fn tripod_walks_fast_level_and_straight_with_nominal_duty_factor() {
-    let mut w = Walker::hexapod(Gait::tripod()).unwrap();
-    w.run(forward(), 10.0).unwrap();
-    let s = w.summary();
+/// The tripod checks on flat ground: at least 0.5 body lengths/s, no
+/// fall, body height within 15 % of nominal, measured duty factor within 0.05
+/// of nominal, drift under 5 deg.
+fn assert_tripod_checks(s: &Summary) {
     assert!(
         s.mean_speed_body_lengths_s >= 0.5,
         "{} BL/s",
@@ -36,6 +35,13 @@ fn tripod_walks_fast_level_and_straight_with_nominal_duty_factor() {
 }
 
 #[test]
+fn tripod_walks_fast_level_and_straight_with_nominal_duty_factor() {
+    let mut w = Walker::hexapod(Gait::tripod()).unwrap();
+    w.run(forward(), 10.0).unwrap();
+    assert_tripod_checks(&w.summary());
+}
+
+#[test]
 fn fast_preset_walks_like_the_default_with_nominal_duty_factor() {
     let mut config = WalkerConfig::fast();
     config.engine.mode = GaitMode::Fixed(Gait::tripod());
@@ -43,21 +49,11 @@ fn fast_preset_walks_like_the_default_with_nominal_duty_factor() {
     w.run(forward(), 10.0).unwrap();
     let s = w.summary();
     assert_eq!(s.physics_steps, 600);
-    assert!(s.mean_speed_body_lengths_s >= 0.5, "{s:?}");
-    assert_eq!(s.falls, 0);
-    let h = s.nominal_height_m;
-    assert!(
-        s.height_range_m[0] > 0.85 * h && s.height_range_m[1] < 1.15 * h,
-        "{:?} vs {h}",
-        s.height_range_m
-    );
-    assert!(s.heading_change_deg.abs() < 5.0, "{}", s.heading_change_deg);
-    // The tolerance, as for the default. With one velocity pass per step instead
+    // The checks, as for the default. With one velocity pass per step instead
     // of the preset's eight the body bounces on its legs (height spread 4 mm), and with
-    // the default's servo damping the lifting feet lag: either breaks this.
-    for (leg, d) in s.duty_factor_measured.iter().enumerate() {
-        assert!((d - 0.5).abs() <= 0.05, "leg {leg} duty factor {d}");
-    }
+    // the default's servo damping the lifting feet lag: either breaks the duty factor
+    // or the spread below.
+    assert_tripod_checks(&s);
     assert!(s.height_std_m < 1e-3, "height spread {} m", s.height_std_m);
 }
 
