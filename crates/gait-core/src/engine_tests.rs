@@ -631,7 +631,7 @@ fn tetrapod_offset_error_from(p: [f32; 6]) -> f32 {
 }
 
 /// The tetrapod reaches its offsets from almost every start: from a few
-/// (3 of these 200, 2 of another 300), legs that the feet-down gate held at the
+/// (3 of these 200), legs that the feet-down gate held at the
 /// wrap together are released together and stay locked as a wrong pair,
 /// a valid-looking tetrapod with the wrong leg pairing that the coupling
 /// cannot break. Known limitation, reproduced exactly by the ignored test
