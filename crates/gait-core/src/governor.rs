@@ -139,3 +139,120 @@ fn fraction_inside(px: f32, py: f32, dx: f32, dy: f32, r: f32) -> f32 {
     let disc = b * b - 4.0 * a * c;
     ((-b + math::sqrt(disc.max(0.0))) / (2.0 * a)).clamp(0.0, 1.0)
 }
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Distance a foot at `p` moves along the unit direction `u` before it
+    /// reaches the circle of radius `r` (0 if it is already on or outside),
+    /// by bisection: independent of the closed form in `reserve_limited`.
+    fn room_by_bisection(p: (f32, f32), u: (f32, f32), r: f32) -> f32 {
+        let outside = |t: f32| (p.0 + t * u.0).hypot(p.1 + t * u.1) >= r;
+        if outside(0.0) {
+            return 0.0;
+        }
+        let (mut lo, mut hi) = (0.0f32, 4.0 * r);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if outside(mid) { hi = mid } else { lo = mid }
+        }
+        lo
+    }
+
+    /// The governor's promise for one stance foot at foot speed `v` (m/s):
+    /// it lifts off before its disc's edge (not for a held leg), or it can
+    /// still be braked, at half the kinematic bound (`v² <= a·room`). The
+    /// time to lift-off carries the documented 1.5 margin and 0.05 s. The
+    /// room to the edge is taken `room_tol_m` longer (the f32 closed form
+    /// loses about 1e-8 m next to the edge).
+    #[allow(clippy::too_many_arguments)]
+    fn keeps_promise(
+        cfg: &EngineConfig,
+        n: [f32; 3],
+        leg: &LegState,
+        phase: f32,
+        rate: f32,
+        gv: [f32; 2],
+        v: f32,
+        room_tol_m: f32,
+    ) -> bool {
+        let speed = gv[0].hypot(gv[1]);
+        if speed < 1e-6 {
+            return true;
+        }
+        let p = (leg.foot_m[0] - n[0], leg.foot_m[1] - n[1]);
+        let room = (room_by_bisection(p, (gv[0] / speed, gv[1] / speed), cfg.max_stride_m)
+            + room_tol_m)
+            .max(0.0);
+        let t_left = 1.5 * (1.0 - phase) / rate.max(1e-3) + 0.05;
+        let a = cfg
+            .limits
+            .max_accel_m_s2
+            .min(cfg.limits.max_yaw_accel_rad_s2 * n[0].hypot(n[1]));
+        (leg.held_s <= 0.0 && v * t_left <= room) || v * v <= a * room
+    }
+
+    fn leg_strategy() -> impl Strategy<Value = (bool, f32, f32, f32, bool, f32, f32)> {
+        (
+            prop::bool::weighted(0.8),
+            0.0f32..1.1,
+            -3.2f32..3.2,
+            0.0f32..1.0,
+            prop::bool::weighted(0.2),
+            0.05f32..3.0,
+            prop::sample::select(std::vec![0.15f32, 0.16, 0.2]),
+        )
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 3000, ..ProptestConfig::default() })]
+
+        /// `reserve_limited` keeps the direction of the command, scales it so
+        /// that every stance foot keeps the promise above, and no more: 0.1 %
+        /// (and 0.001 of the command) faster, some foot would break it, unless
+        /// it is the full command.
+        #[test]
+        fn the_reserve_is_kept_and_is_the_largest_that_is(
+            legs_in in prop::array::uniform6(leg_strategy()),
+            vx in -0.12f32..0.12, vy in -0.12f32..0.12, w in -0.6f32..0.6,
+        ) {
+            let cfg = EngineConfig::default();
+            let mut neutral = [[0.0f32; 3]; LEG_COUNT];
+            let mut legs = [LegState {
+                stance: true, swing_u: 0.0, swing_start_m: [0.0; 3], foot_m: [0.0; 3],
+                held_s: 0.0, disabled: false, stowed: false,
+            }; LEG_COUNT];
+            let (mut phases, mut rates) = ([0.0f32; LEG_COUNT], [1.0f32; LEG_COUNT]);
+            for (i, &(stance, frac, angle, phase, held, rate, reach)) in legs_in.iter().enumerate() {
+                let yaw = (i as f32) * core::f32::consts::PI / 3.0 + 0.5;
+                neutral[i] = [reach * yaw.cos(), reach * yaw.sin(), -0.09];
+                let rho = frac * cfg.max_stride_m;
+                legs[i].stance = stance;
+                legs[i].foot_m = [neutral[i][0] + rho * angle.cos(), neutral[i][1] + rho * angle.sin(), -0.09];
+                legs[i].held_s = if held { 0.1 } else { 0.0 };
+                phases[i] = phase;
+                rates[i] = rate;
+            }
+            let command = BodyCommand { vx_m_s: vx, vy_m_s: vy, yaw_rate_rad_s: w };
+            let out = reserve_limited(&cfg, &neutral, &legs, &phases, &rates, &command);
+            let full = vx.abs().max(vy.abs()).max(w.abs());
+            prop_assume!(full > 1e-3);
+            let k = if vx.abs() == full { out.vx_m_s / vx } else if vy.abs() == full { out.vy_m_s / vy } else { out.yaw_rate_rad_s / w };
+            prop_assert!((0.0..=1.0).contains(&k), "scale {}", k);
+            for (c, o) in [(vx, out.vx_m_s), (vy, out.vy_m_s), (w, out.yaw_rate_rad_s)] {
+                prop_assert!((o - k * c).abs() <= 1e-6, "direction changed: {} vs {} x {}", o, k, c);
+            }
+            let all_keep = |s: f32, tol: f32| (0..LEG_COUNT).all(|i| {
+                let gv = command.ground_velocity_at(neutral[i]);
+                !legs[i].stance || keeps_promise(&cfg, neutral[i], &legs[i], phases[i], rates[i], gv, s * gv[0].hypot(gv[1]), tol)
+            });
+            prop_assert!(all_keep(k, 1e-6), "a foot breaks the promise at scale {}", k);
+            if k < 1.0 {
+                prop_assert!(!all_keep(k * 1.001 + 1e-3, -1e-6), "scale {} is not the largest", k);
+            }
+        }
+    }
+}
