@@ -141,3 +141,67 @@ impl GateInputs<'_> {
         outward && px * px + py * py >= pep_m * pep_m
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
+
+        /// One stance leg, mid-stance (its phase not wrapped), the others at
+        /// their neutral points: it lifts off exactly when its foot is 0.85
+        /// of the workspace radius or more from its neutral point (the PEP
+        /// fraction documented in this module) and the ground under it moves
+        /// it further out (offset · velocity > 0), and then its phase
+        /// restarts. Cases within 1e-4 of either boundary are skipped.
+        #[test]
+        fn a_foot_lifts_at_the_pep_and_only_there(
+            leg in 0usize..LEG_COUNT,
+            frac in 0.0f32..1.3, angle in -3.2f32..3.2,
+            speed in 0.0f32..0.3, heading in -3.2f32..3.2,
+            stride in 0.02f32..0.12,
+        ) {
+            let neutral: [[f32; 3]; LEG_COUNT] = core::array::from_fn(|i| {
+                let yaw = i as f32 * 1.047 + 0.5;
+                [0.16 * yaw.cos(), 0.16 * yaw.sin(), -0.09]
+            });
+            let (ox, oy) = (frac * stride * angle.cos(), frac * stride * angle.sin());
+            let (vx, vy) = (speed * heading.cos(), speed * heading.sin());
+            let along = ox * vx + oy * vy;
+            prop_assume!((frac - 0.85).abs() > 1e-4 && along.abs() > 1e-7);
+            let mut ground_v = [[0.0f32; 2]; LEG_COUNT];
+            ground_v[leg] = [vx, vy];
+            let mut legs = [LegState {
+                stance: true, swing_u: 0.0, swing_start_m: [0.0; 3], foot_m: [0.0; 3],
+                held_s: 0.0, disabled: false, stowed: false,
+            }; LEG_COUNT];
+            for (l, n) in legs.iter_mut().zip(&neutral) {
+                l.foot_m = *n;
+            }
+            legs[leg].foot_m = [neutral[leg][0] + ox, neutral[leg][1] + oy, -0.09];
+            let inputs = GateInputs {
+                neutral_body_m: &neutral,
+                ground_v_m_s: &ground_v,
+                proposed_phase: &[0.3; LEG_COUNT],
+                rates_hz: &[1.0; LEG_COUNT],
+                contacts: None,
+                swing_fraction: 0.5,
+                min_feet_down: 3,
+                max_stride_m: stride,
+                max_delay_s: 1.0,
+                dt_s: 0.01,
+                disabled: None,
+            };
+            let out = inputs.start_swings(&mut legs);
+            let expected = frac >= 0.85 && along > 0.0;
+            prop_assert_eq!(out.lifted[leg], expected, "offset {:?} v {:?}", (ox, oy), (vx, vy));
+            prop_assert_eq!(out.pep_reset[leg], expected);
+            prop_assert_eq!(legs[leg].stance, !expected);
+            for j in (0..LEG_COUNT).filter(|&j| j != leg) {
+                prop_assert!(!out.lifted[j], "leg {} at its neutral point lifted", j);
+            }
+        }
+    }
+}
