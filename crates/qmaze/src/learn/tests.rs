@@ -165,3 +165,85 @@ fn max4_finds_the_largest_in_any_position() {
         assert_eq!(max4(&row), want, "{row:?}");
     }
 }
+
+/// On a two-cell corridor between walls every successful walk is start,
+/// goal (a border bump stays put and is not a move; a wall ends the
+/// episode): all routes and walks are equal, so the best ones are those of
+/// the first successful episode. Over ten seeds, some of which fail first.
+#[test]
+fn the_best_route_and_walk_are_the_first_of_equals() {
+    let maze = Maze::parse("##\nSG\n##\n").unwrap();
+    let two = [maze.start(), maze.goal()];
+    let mut late_first = 0;
+    for seed in 0..10 {
+        let cfg = Config {
+            episodes: 40,
+            greedy: 0.5,
+            seed,
+            ..Config::default()
+        };
+        let t = train(&maze, &cfg, &ReferenceRewards::default()).unwrap();
+        let goals: Vec<usize> = (0..cfg.episodes)
+            .filter(|&e| t.episodes[e].end == EpisodeEnd::Goal)
+            .collect();
+        assert!(goals.len() > 10, "seed {seed}: {goals:?}");
+        let first = goals[0];
+        late_first += usize::from(first > 0);
+        assert_eq!(t.best_episode, Some(first), "seed {seed}");
+        let (walk_episode, walk) = t.best_walk.as_ref().unwrap();
+        assert_eq!(*walk_episode, first, "seed {seed}");
+        assert_eq!(walk.cells(), two);
+        assert_eq!(t.best_route.as_ref().unwrap().cells(), two);
+    }
+    assert!(
+        late_first >= 2,
+        "only {late_first} seeds fail their first episode"
+    );
+}
+
+/// On an open maze: the best walk is a walk from start to goal of one of
+/// the successful episodes, no longer in moves than any successful
+/// episode's steps (bumps count as steps, not as moves), and the best
+/// route, its loops cut, is no longer than the best walk and has no cell
+/// twice.
+#[test]
+fn the_best_walk_is_no_longer_than_any_success_and_the_route_is_loop_free() {
+    let maze = Maze::parse("S....\n.#.#.\n.....\n.#.#.\n....G\n").unwrap();
+    let cfg = Config {
+        episodes: 300,
+        ..Config::default()
+    };
+    let t = train(&maze, &cfg, &ReferenceRewards::default()).unwrap();
+    let (e, walk) = t.best_walk.as_ref().unwrap();
+    assert_eq!(t.episodes[*e].end, EpisodeEnd::Goal);
+    let cells = walk.cells();
+    assert_eq!(
+        (cells[0], *cells.last().unwrap()),
+        (maze.start(), maze.goal())
+    );
+    for w in cells.windows(2) {
+        let d =
+            (w[0].row as i64 - w[1].row as i64).abs() + (w[0].col as i64 - w[1].col as i64).abs();
+        assert_eq!(d, 1, "not a move: {:?}", w);
+    }
+    for (i, s) in t.episodes.iter().enumerate() {
+        if s.end == EpisodeEnd::Goal {
+            assert!(
+                cells.len() - 1 <= s.steps,
+                "episode {i}: {} steps, best walk {} moves",
+                s.steps,
+                cells.len() - 1
+            );
+        }
+    }
+    assert!(cells.len() - 1 <= t.episodes[*e].steps);
+    let route = t.best_route.as_ref().unwrap().cells();
+    assert!(route.len() <= cells.len());
+    let mut seen = std::collections::HashSet::new();
+    assert!(
+        route.iter().all(|c| seen.insert(*c)),
+        "a cell twice: {route:?}"
+    );
+    // The BFS shortest route here has 8 moves; 300 episodes find it.
+    assert_eq!(route.len() - 1, 8);
+}
