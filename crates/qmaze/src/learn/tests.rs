@@ -247,3 +247,34 @@ fn the_best_walk_is_no_longer_than_any_success_and_the_route_is_loop_free() {
     // The BFS shortest route here has 8 moves; 300 episodes find it.
     assert_eq!(route.len() - 1, 8);
 }
+
+/// In a corridor walled all round no move is a border bump (every wall
+/// ends the episode), so a successful episode's steps are its walk's
+/// moves: the best walk is the first success with the fewest steps. Over
+/// ten seeds, in some of which a shorter walk comes after a longer one.
+#[test]
+fn without_bumps_the_best_walk_is_the_first_fewest_steps() {
+    let maze = Maze::parse("######\n#S..G#\n######\n").unwrap();
+    let mut improved = 0;
+    for seed in 0..10 {
+        let cfg = Config {
+            episodes: 60,
+            greedy: 0.5,
+            seed,
+            ..Config::default()
+        };
+        let t = train(&maze, &cfg, &ReferenceRewards::default()).unwrap();
+        let goals: Vec<(usize, usize)> = (0..cfg.episodes)
+            .filter(|&e| t.episodes[e].end == EpisodeEnd::Goal)
+            .map(|e| (t.episodes[e].steps, e))
+            .collect();
+        let &(fewest, first) = goals.iter().min().expect("some episode succeeds");
+        improved += usize::from(goals[0].0 > fewest);
+        let (e, walk) = t.best_walk.as_ref().unwrap();
+        assert_eq!((walk.cells().len() - 1, *e), (fewest, first), "seed {seed}");
+    }
+    assert!(
+        improved >= 3,
+        "only {improved} seeds improve on their first success"
+    );
+}
