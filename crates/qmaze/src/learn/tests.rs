@@ -278,3 +278,69 @@ fn without_bumps_the_best_walk_is_the_first_fewest_steps() {
         "only {improved} seeds improve on their first success"
     );
 }
+
+/// A walk that comes back to the same cell twice: each return cuts the loop
+/// since the last visit, so the cell is on the route once.
+#[test]
+fn loop_erasure_cuts_a_second_return_to_the_same_cell() {
+    let mut erased = Vec::new();
+    let mut position = vec![OFF_PATH; 10];
+    erase_loops(&[0, 1, 2, 1, 2, 1, 3], &mut erased, &mut position);
+    assert_eq!(erased, [0, 1, 3]);
+    erase_loops(&[4, 5, 4, 6, 4, 7, 8, 7, 9], &mut erased, &mut position);
+    assert_eq!(erased, [4, 7, 9]);
+    assert!(position.iter().all(|&p| p == OFF_PATH));
+}
+
+/// The biased low halves of Lemire's multiply-shift for 2, 3 and 4 choices,
+/// by hand: 2^32 = 4,294,967,296 = 2 x 2,147,483,648 = 3 x 1,431,655,765 + 1
+/// = 4 x 1,073,741,824.
+#[test]
+fn lemire_rejection_thresholds_are_two_to_the_32_mod_n() {
+    assert_eq!(LEMIRE_REJECT[2..], [0, 1, 0]);
+}
+
+/// One 64-bit draw per choice, tied or not (the documented contract that
+/// makes a run's random stream, and so its seed, mean the same thing):
+/// ChaCha8's word position advances by two 32-bit words per call. A
+/// fallback draw (probability under 4 in 2^32) would add more.
+#[test]
+fn each_choice_takes_one_64_bit_draw() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let g = GreedyThreshold::new(0.5);
+    let rows = [
+        [0.0, 1.0, 1.0, 1.0],
+        [0.0, 0.0, 1.0, 2.0],
+        [3.0, 3.0, 0.0, 0.0],
+        [0.0; 4],
+    ];
+    let n = 20_000u128;
+    for k in 0..n {
+        choose(&rows[k as usize % rows.len()], g, &mut rng);
+    }
+    assert_eq!(rng.get_word_pos(), 2 * n);
+}
+
+/// In an open 3 x 3 room a loop-erased walk from corner to corner takes 4,
+/// 6 or 8 moves: over 200 episodes of a half-greedy agent the shortest
+/// route kept is the BFS one, 4 moves, for every seed.
+#[test]
+fn the_best_route_is_the_shortest_loop_erased_walk() {
+    let maze = Maze::parse("S..\n...\n..G\n").unwrap();
+    for seed in 0..10 {
+        let cfg = Config {
+            episodes: 200,
+            greedy: 0.5,
+            seed,
+            ..Config::default()
+        };
+        let t = train(&maze, &cfg, &ReferenceRewards::default()).unwrap();
+        let route = t.best_route.as_ref().expect("some episode succeeds");
+        assert_eq!(
+            route.cells().len() - 1,
+            4,
+            "seed {seed}: {:?}",
+            route.cells()
+        );
+    }
+}
