@@ -387,6 +387,47 @@ mod tests {
         assert_eq!(Maze::parse(&maze.to_string()).unwrap(), maze);
     }
 
+    /// Parse errors name the place in the text, 1-based as an editor
+    /// shows it (line 1 is the first line).
+    #[test]
+    fn parse_errors_name_lines_and_columns_from_one() {
+        assert_eq!(
+            Maze::parse("S..\n.G\n").unwrap_err().to_string(),
+            "line 2: row has 2 cells, expected 3 like line 1"
+        );
+        assert!(matches!(
+            Maze::parse("S..\n.GS\n"),
+            Err(Error::TwoStarts {
+                line: 2,
+                column: 3,
+                first_line: 1,
+                first_column: 1
+            })
+        ));
+        assert!(matches!(
+            Maze::parse(".G.\nS.G\n"),
+            Err(Error::TwoGoals {
+                line: 2,
+                column: 3,
+                first_line: 1,
+                first_column: 2
+            })
+        ));
+        assert!(matches!(
+            Maze::parse("S.\n.x\nG.\n"),
+            Err(Error::UnknownChar {
+                line: 2,
+                column: 2,
+                found: 'x'
+            })
+        ));
+    }
+
+    #[test]
+    fn cells_print_as_column_and_row() {
+        assert_eq!(Cell::new(3, 7).to_string(), "(col 3, row 7)");
+    }
+
     #[test]
     fn crlf_and_trailing_blank_lines_are_accepted() {
         let maze = Maze::parse("S.#\r\n..G\r\n\r\n\n").unwrap();
