@@ -421,6 +421,26 @@ mod tests {
                 found: 'x'
             })
         ));
+        assert!(matches!(
+            Maze::parse("#..\n.S#\n.#G\n"),
+            Err(Error::Unreachable {
+                line: 3,
+                column: 3,
+                start_line: 2,
+                start_column: 2
+            })
+        ));
+    }
+
+    /// Outside the grid in either direction there is no tile, even where
+    /// the row-major index would land on another cell.
+    #[test]
+    fn no_tile_outside_the_grid() {
+        let maze = Maze::parse("S..\n..G\n").unwrap();
+        assert_eq!(maze.tile(Cell::new(2, 1)), Some(Tile::Free));
+        assert_eq!(maze.tile(Cell::new(3, 0)), None);
+        assert_eq!(maze.tile(Cell::new(0, 2)), None);
+        assert!(!maze.is_free(Cell::new(3, 0)));
     }
 
     #[test]
