@@ -19,7 +19,7 @@ pub struct ServoParams {
     /// the gear ratio squared), added to the diagonal of the multibody mass matrix for
     /// each of the 18 servo joints (rapier's `Multibody::armature_mut`; MuJoCo's joint
     /// `armature`), not for the free base. Finite and >= 0. The default is
-    /// [`SERVO_ARMATURE_KG_M2`].
+    /// [`SERVO_ARMATURE_KG_M2`]. Only multibody joints have one: see [`Topology`].
     pub armature_kg_m2: f32,
 }
 
@@ -104,6 +104,60 @@ pub struct SimConfig {
     /// with [`SimError::LeftGround`]. The default, 50 m, is 200 s of walking
     /// straight at 0.25 m/s; `examples/walk.rs` sizes it from `--seconds`.
     pub ground_half_extent_m: f32,
+    /// How the robot's joints are built in rapier (the default: one multibody).
+    /// `docs/performance/topologies.md` compares the three.
+    pub topology: Topology,
+}
+
+/// How the URDF robot's joints are built in rapier. The same [`crate::Sim`] and
+/// [`crate::Walker`] run all three: the same URDF, servo gains, contact sensing and gait.
+///
+/// Armature: rapier adds joint armature only to multibody degrees of freedom
+/// (`Multibody::armature_mut`); an impulse joint has none. [`Topology::LegMultibodies`]
+/// applies [`ServoParams::armature_kg_m2`] to the femur and tibia joints and none to the
+/// six coxa joints; [`Topology::ImpulseJoints`] can apply none, so it refuses an armature
+/// above zero ([`SimError::BadParameter`] naming `servo.armature_kg_m2`) rather than
+/// dropping it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Topology {
+    /// The whole robot one multibody in reduced coordinates: the free base and the 18 leg
+    /// joints, 24 degrees of freedom, one dense 24 x 24 mass matrix.
+    #[default]
+    SingleMultibody,
+    /// One multibody per leg (coxa, femur and tibia links; the femur and tibia joints in
+    /// reduced coordinates, the coxa link its free root: 8 degrees of freedom each), held
+    /// to the base (a plain rigid body) by the coxa joint as an impulse joint. No armature
+    /// on the coxa joints.
+    LegMultibodies,
+    /// Every joint an impulse joint between plain rigid bodies (full coordinates, the
+    /// joint held by constraint rows, its gap corrected per substep). No armature: needs
+    /// `servo.armature_kg_m2 == 0`. The default's 2 solver iterations cannot hold the
+    /// light links to the base (the standing robot folds up): it needs about 16
+    /// (`docs/performance/topologies.md`).
+    ImpulseJoints,
+}
+
+impl Topology {
+    /// All three, the default first.
+    pub const ALL: [Topology; 3] = [
+        Topology::SingleMultibody,
+        Topology::LegMultibodies,
+        Topology::ImpulseJoints,
+    ];
+
+    /// A short name: `single`, `legs` or `impulse`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Topology::SingleMultibody => "single",
+            Topology::LegMultibodies => "legs",
+            Topology::ImpulseJoints => "impulse",
+        }
+    }
+
+    /// The topology of a [`Topology::name`].
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|t| t.name() == name)
+    }
 }
 
 /// Largest [`SimConfig::ground_half_extent_m`], metres: 10 km, where an f32
@@ -128,6 +182,7 @@ impl Default for SimConfig {
             contact_force_threshold_n: 1.0,
             max_body_speed_m_s: 20.0,
             ground_half_extent_m: 50.0,
+            topology: Topology::SingleMultibody,
         }
     }
 }
@@ -338,6 +393,14 @@ impl SimConfig {
                     why: "must be in 1..=64",
                 });
             }
+        }
+        if self.topology == Topology::ImpulseJoints && self.servo.armature_kg_m2 != 0.0 {
+            return Err(SimError::BadParameter {
+                name: "servo.armature_kg_m2",
+                value: self.servo.armature_kg_m2 as f64,
+                why: "rapier's impulse joints have no armature: set it to 0 with \
+                      Topology::ImpulseJoints",
+            });
         }
         Ok(())
     }

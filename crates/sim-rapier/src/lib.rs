@@ -15,6 +15,7 @@
 
 mod config;
 mod error;
+mod joints;
 pub mod mcap_log;
 pub mod metrics;
 pub mod observation;
@@ -26,8 +27,10 @@ mod world;
 pub use config::{
     COARSE_VELOCITY_ITERATIONS, MAX_GROUND_HALF_EXTENT_M, MAX_SOLVER_ITERATIONS,
     REFERENCE_SUBSTEP_S, SERVO_ARMATURE_KG_M2, SERVO_DAMPING_NMS_PER_RAD, ServoParams, SimConfig,
+    Topology,
 };
 pub use error::SimError;
+pub use joints::JointGap;
 pub use mcap_log::McapLog;
 pub use metrics::{Recorder, Summary};
 pub use robot_urdf::{HEXAPOD_URDF, JointMapping, RobotDescription, UrdfError, UrdfLeg};

@@ -3,8 +3,6 @@
 //! cell reads an average, not one solver step's impulse) and the mechanical
 //! energy the servos put in (for the cost of transport).
 
-use rapier3d::prelude::*;
-
 use crate::RobotDescription;
 use crate::ServoParams;
 
@@ -78,33 +76,27 @@ impl Sensors {
 /// Each servo's torque estimated from its PD law at the state after a step
 /// (rapier's motor is implicit, so this approximates the torque it applied,
 /// up to the cap; rapier does not report the motor impulses of multibody
-/// joints), and the joint coordinates, both in rapier's joint sign.
+/// joints), from the joint coordinates `q` and velocities `qd`, in rapier's
+/// joint sign.
 pub(crate) fn servo_torques(
-    mb: &Multibody,
-    link_ids: &[[usize; 3]; 6],
+    q: &[[f32; 3]; 6],
+    qd: &[[f32; 3]; 6],
     desc: &RobotDescription,
     setpoints_rad: &[[f32; 3]; 6],
     servo: &ServoParams,
-) -> ([[f32; 3]; 6], [[f32; 3]; 6]) {
+) -> [[f32; 3]; 6] {
     let mut tau = [[0.0f32; 3]; 6];
-    let mut q = [[0.0f32; 3]; 6];
     for leg in 0..6 {
         for role in 0..3 {
-            let Some(link) = mb.link(link_ids[leg][role]) else {
-                continue;
-            };
             let g = &desc.legs[leg];
-            let qj = link.joint.coords()[3];
-            let qd = mb.joint_velocity(link)[0];
             let sp = setpoints_rad[leg][role] * g.axis_sign[role];
             let cap = g.effort_nm[role] * servo.effort_scale;
-            tau[leg][role] = (servo.stiffness_nm_per_rad * (sp - qj)
-                - servo.damping_nms_per_rad * qd)
+            tau[leg][role] = (servo.stiffness_nm_per_rad * (sp - q[leg][role])
+                - servo.damping_nms_per_rad * qd[leg][role])
                 .clamp(-cap, cap);
-            q[leg][role] = qj;
         }
     }
-    (tau, q)
+    tau
 }
 
 #[cfg(test)]

@@ -4,6 +4,7 @@
 
 use rapier3d::prelude::*;
 
+use crate::joints::{JointGap, JointRef};
 use crate::{RobotDescription, SimConfig, SimError};
 
 /// Contact state of one foot.
@@ -45,11 +46,16 @@ pub struct Sim {
     pub(crate) desc: RobotDescription,
     pub(crate) config: SimConfig,
     pub(crate) base: RigidBodyHandle,
-    /// `[leg][role]` multibody link ids (the multibody is the one containing `base`).
-    pub(crate) link_ids: [[usize; 3]; 6],
+    /// `[leg][role]` the 18 servo joints, multibody links or impulse joints by the
+    /// configuration's topology.
+    pub(crate) joints: [[JointRef; 3]; 6],
     /// `[leg][role]` URDF joint limits in rapier's joint coordinate, radians.
     pub(crate) joint_limits: [[[f32; 2]; 3]; 6],
-    pub(crate) multibody: MultibodyIndex,
+    /// The robot's multibodies: one ([`Topology::SingleMultibody`](crate::Topology)), one
+    /// per leg, or none.
+    pub(crate) multibodies: Vec<MultibodyIndex>,
+    /// The largest gap of any impulse joint after any step so far, and after the last.
+    pub(crate) joint_gap: [JointGap; 2],
     pub(crate) feet: [ColliderHandle; 6],
     pub(crate) robot_colliders: Vec<ColliderHandle>,
     /// URDF link name and rapier body of every robot link, for /tf.
@@ -117,7 +123,6 @@ impl Sim {
     pub fn step(&mut self) -> Result<(), SimError> {
         let dt = self.config.dt_s;
         let servo = self.config.servo;
-        let mb = robot_mut(&mut self.world.multibody_joints, self.multibody);
         for leg in 0..6 {
             for role in 0..3 {
                 let g = &self.desc.legs[leg];
@@ -129,15 +134,15 @@ impl Sim {
                 } else {
                     target
                 };
-                let link = mb.link_mut(self.link_ids[leg][role]).expect("link");
-                // rapier builds a limit row (and an LU solve with the 24-DoF mass matrix)
-                // for every limited joint every step, though a row for a joint inside its
-                // range has zero impulse bounds and does nothing: enable the limit only
-                // while the joint is at or past it, which gives the same motion for
-                // about 6 % less time per step.
+                let joint = self.joints[leg][role];
+                // rapier builds a limit row (and, for a multibody, an LU solve with its
+                // mass matrix) for every limited joint every step, though a row for a
+                // joint inside its range has zero impulse bounds and does nothing: enable
+                // the limit only while the joint is at or past it, which gives the same
+                // motion for about 6 % less time per step (one multibody).
                 let [lo, hi] = self.joint_limits[leg][role];
-                let q = link.joint.coords()[3];
-                let data = &mut link.joint.data;
+                let q = joint.angle(&self.world);
+                let data = joint.data_mut(&mut self.world);
                 if q <= lo || q >= hi {
                     data.limit_axes |= JointAxesMask::ANG_X;
                 } else {
@@ -156,17 +161,48 @@ impl Sim {
         self.time_s = self.steps as f64 * dt as f64;
         self.check_divergence()?;
         self.update_contacts();
-        let mb = robot(&self.world.multibody_joints, self.multibody);
-        let (tau, q) = crate::sensors::servo_torques(
-            mb,
-            &self.link_ids,
-            &self.desc,
-            &self.setpoints_rad,
-            &servo,
-        );
+        self.update_joint_gap();
+        let q = self.joint_coords();
+        let qd = self.joint_coord_velocities();
+        let tau = crate::sensors::servo_torques(&q, &qd, &self.desc, &self.setpoints_rad, &servo);
         self.sensors
             .add_step(self.contacts.map(|c| c.normal_force_n), tau, q);
         Ok(())
+    }
+
+    /// The 18 joint coordinates, rapier's sign.
+    fn joint_coords(&self) -> [[f32; 3]; 6] {
+        self.joints.map(|leg| leg.map(|j| j.angle(&self.world)))
+    }
+
+    /// The 18 joint velocities, rapier's sign.
+    fn joint_coord_velocities(&self) -> [[f32; 3]; 6] {
+        self.joints.map(|leg| leg.map(|j| j.velocity(&self.world)))
+    }
+
+    /// Measures every impulse joint's gap (none with one multibody).
+    fn update_joint_gap(&mut self) {
+        if self.world.impulse_joints.is_empty() {
+            return;
+        }
+        let gap = self
+            .world
+            .impulse_joints
+            .iter()
+            .map(|(h, _)| JointRef::Impulse(h).gap(&self.world))
+            .fold(JointGap::default(), JointGap::max);
+        self.joint_gap = [self.joint_gap[0].max(gap), gap];
+    }
+
+    /// The largest gap any impulse joint of the robot has opened after any step so far
+    /// (zero with [`Topology::SingleMultibody`](crate::Topology), which has none).
+    pub fn max_joint_gap(&self) -> JointGap {
+        self.joint_gap[0]
+    }
+
+    /// The largest gap of any impulse joint after the last step.
+    pub fn joint_gap(&self) -> JointGap {
+        self.joint_gap[1]
     }
 
     /// Ends a control period: each foot's normal force averaged over the
@@ -288,23 +324,17 @@ impl Sim {
 
     /// Joint angles, radians, in the project's convention.
     pub fn joint_angles_rad(&self) -> [[f32; 3]; 6] {
-        let mb = robot(&self.world.multibody_joints, self.multibody);
+        let q = self.joint_coords();
         std::array::from_fn(|leg| {
-            std::array::from_fn(|role| {
-                let link = mb.link(self.link_ids[leg][role]).expect("link");
-                link.joint.coords()[3] * self.desc.legs[leg].axis_sign[role]
-            })
+            std::array::from_fn(|role| q[leg][role] * self.desc.legs[leg].axis_sign[role])
         })
     }
 
     /// Joint velocities, rad/s, in the project's convention.
     pub fn joint_velocities_rad_s(&self) -> [[f32; 3]; 6] {
-        let mb = robot(&self.world.multibody_joints, self.multibody);
+        let qd = self.joint_coord_velocities();
         std::array::from_fn(|leg| {
-            std::array::from_fn(|role| {
-                let link = mb.link(self.link_ids[leg][role]).expect("link");
-                mb.joint_velocity(link)[0] * self.desc.legs[leg].axis_sign[role]
-            })
+            std::array::from_fn(|role| qd[leg][role] * self.desc.legs[leg].axis_sign[role])
         })
     }
 
@@ -369,17 +399,6 @@ pub(crate) fn check_angles(
     Ok(())
 }
 
-/// The robot's multibody. Built in `Sim::new` and never removed, so its absence is a
-/// bug, not bad input. Free functions so callers can borrow other fields alongside.
-pub(crate) fn robot_mut(joints: &mut MultibodyJointSet, index: MultibodyIndex) -> &mut Multibody {
-    joints.get_multibody_mut(index).expect("robot multibody")
-}
-
-/// Shared-borrow twin of [`robot_mut`].
-fn robot(joints: &MultibodyJointSet, index: MultibodyIndex) -> &Multibody {
-    joints.get_multibody(index).expect("robot multibody")
-}
-
 #[cfg(test)]
 mod tests {
     use gait_core::Leg;
@@ -419,7 +438,12 @@ mod tests {
         let mut config = SimConfig::default();
         config.servo.armature_kg_m2 = 0.01;
         let sim = Sim::new(d, config, pose).unwrap();
-        let mb = super::robot(&sim.world.multibody_joints, sim.multibody);
+        assert_eq!(sim.multibodies.len(), 1);
+        let mb = sim
+            .world
+            .multibody_joints
+            .get_multibody(sim.multibodies[0])
+            .unwrap();
         let armature = mb.armature();
         assert_eq!(armature.len(), 24);
         // The free base's six degrees of freedom come first and get none.

@@ -1,15 +1,20 @@
-//! Building the world: the ground, the URDF robot as a rapier3d multibody with
-//! servo-like position motors, standing on its feet; walls added later.
+//! Building the world: the ground, the URDF robot in rapier3d by the configuration's
+//! [`Topology`] (one multibody, one per leg, or impulse joints) with servo-like
+//! position motors, standing on its feet; walls added later.
 
 use std::collections::HashMap;
 use std::path::Path;
 
 use gait_core::Leg;
 use rapier3d::prelude::*;
-use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
+use rapier3d_urdf::{
+    UrdfColliderHandle, UrdfJointHandle, UrdfLinkHandle, UrdfLoaderOptions, UrdfMultibodyOptions,
+    UrdfRobot, UrdfRobotHandles,
+};
 
-use crate::sim::{FootContact, Sim, WallBox, check_angles, robot_mut};
-use crate::{RobotDescription, SimConfig, SimError};
+use crate::joints::JointRef;
+use crate::sim::{FootContact, Sim, WallBox, check_angles};
+use crate::{RobotDescription, SimConfig, SimError, Topology};
 
 impl Sim {
     /// Builds the world: ground, the robot standing on it at `joint_angles_rad` with
@@ -28,9 +33,10 @@ impl Sim {
             desc,
             config,
             base: robot.base,
-            link_ids: robot.link_ids,
+            joints: robot.joints,
             joint_limits: [[[0.0; 2]; 3]; 6],
-            multibody: robot.multibody,
+            multibodies: robot.multibodies,
+            joint_gap: Default::default(),
             feet: robot.feet,
             robot_colliders: robot.colliders,
             link_bodies: robot.link_bodies,
@@ -43,25 +49,28 @@ impl Sim {
             steps: 0,
         };
         sim.configure_motors();
-        sim.place_standing(joint_angles_rad);
+        if sim.config.topology == Topology::SingleMultibody {
+            sim.place_standing(joint_angles_rad);
+        } else {
+            sim.place_standing_split(joint_angles_rad, &robot.tree);
+        }
         Ok(sim)
     }
 
     /// Servo motors, limits and armature on the 18 leg joints (the free base's six
-    /// degrees of freedom get no armature).
+    /// degrees of freedom get no armature, nor does an impulse joint: rapier has none).
     fn configure_motors(&mut self) {
         let servo = self.config.servo;
-        let mb = robot_mut(&mut self.world.multibody_joints, self.multibody);
         for leg in 0..6 {
             for role in 0..3 {
                 let g = &self.desc.legs[leg];
-                let dof = mb
-                    .link(self.link_ids[leg][role])
-                    .expect("link")
-                    .assembly_id();
-                mb.armature_mut()[dof] = servo.armature_kg_m2;
-                let link = mb.link_mut(self.link_ids[leg][role]).expect("link");
-                let data = &mut link.joint.data;
+                let joint = self.joints[leg][role];
+                if let JointRef::Link { multibody, id } = joint {
+                    let mb = robot_mut(&mut self.world.multibody_joints, multibody);
+                    let dof = mb.link(id).expect("link").assembly_id();
+                    mb.armature_mut()[dof] = servo.armature_kg_m2;
+                }
+                let data = joint.data_mut(&mut self.world);
                 self.joint_limits[leg][role] = data
                     .limits(JointAxis::AngX)
                     .map_or([f32::MIN, f32::MAX], |l| [l.min, l.max]);
@@ -78,23 +87,80 @@ impl Sim {
         }
     }
 
-    /// Sets the joint coordinates and lifts the base so the lowest foot clears the ground by 1 mm.
-    fn place_standing(&mut self, angles: [[f32; 3]; 6]) {
-        let mb = robot_mut(&mut self.world.multibody_joints, self.multibody);
-        let mut disp = vec![0.0f32; mb.ndofs()];
+    /// [`Sim::place_standing`] for a robot of several multibodies or none: every link
+    /// posed by forward kinematics through its joint's frames (the leg joints at
+    /// `angles`, any other at zero), then every link lifted so the lowest foot clears
+    /// the ground by 1 mm.
+    fn place_standing_split(&mut self, angles: [[f32; 3]; 6], tree: &[TreeJoint]) {
+        let mut angle_of = HashMap::new();
         for leg in 0..6 {
             for role in 0..3 {
-                let link = mb.link(self.link_ids[leg][role]).expect("link");
-                let current = link.joint.coords()[3];
-                disp[link.assembly_id()] =
-                    angles[leg][role] * self.desc.legs[leg].axis_sign[role] - current;
+                let q = angles[leg][role] * self.desc.legs[leg].axis_sign[role];
+                angle_of.insert(self.joints[leg][role], q);
             }
         }
-        mb.apply_displacements(&disp);
-        mb.forward_kinematics(&self.world.bodies, false);
-        mb.update_rigid_bodies(&mut self.world.bodies, true);
-        let lowest = self
-            .feet
+        // Parents before children (the loader's joints need not be in tree order).
+        let mut placed = vec![self.base];
+        let mut left: Vec<&TreeJoint> = tree.iter().collect();
+        while !left.is_empty() {
+            let before = left.len();
+            left.retain(|j| {
+                if !placed.contains(&j.body1) {
+                    return true;
+                }
+                let q = angle_of.get(&j.joint).copied().unwrap_or(0.0);
+                let p1 = *self.world.bodies[j.body1].position();
+                let p2 = p1
+                    * j.frame1
+                    * Pose::from_rotation(Rotation::from_rotation_x(q))
+                    * j.frame2.inverse();
+                self.world.bodies[j.body2].set_position(p2, true);
+                placed.push(j.body2);
+                false
+            });
+            if left.len() == before {
+                break; // a link not reachable from the base: left where the loader put it
+            }
+        }
+        self.sync_multibodies(&angle_of);
+        let lowest = self.lowest_foot_m();
+        for (_, h) in &self.link_bodies {
+            let body = &mut self.world.bodies[*h];
+            let p = *body.position();
+            let lifted = Pose::from_parts(
+                p.translation + Vector::new(0.0, 0.0, 0.001 - lowest),
+                p.rotation,
+            );
+            body.set_position(lifted, true);
+        }
+        self.sync_multibodies(&angle_of);
+    }
+
+    /// Each multibody's joint coordinates set to `angles` (its root where its body is),
+    /// and its links' bodies updated.
+    fn sync_multibodies(&mut self, angles: &HashMap<JointRef, f32>) {
+        for &index in &self.multibodies {
+            let mb = robot_mut(&mut self.world.multibody_joints, index);
+            let mut disp = vec![0.0f32; mb.ndofs()];
+            for id in 1..mb.num_links() {
+                let link = mb.link(id).expect("link");
+                let joint = JointRef::Link {
+                    multibody: index,
+                    id,
+                };
+                if let Some(q) = angles.get(&joint) {
+                    disp[link.assembly_id()] = q - link.joint.coords()[3];
+                }
+            }
+            mb.apply_displacements(&disp);
+            mb.forward_kinematics(&self.world.bodies, true);
+            mb.update_rigid_bodies(&mut self.world.bodies, true);
+        }
+    }
+
+    /// The height of the lowest point of any foot sphere, metres.
+    fn lowest_foot_m(&self) -> f32 {
+        self.feet
             .iter()
             .map(|&h| {
                 let c = &self.world.colliders[h];
@@ -104,14 +170,37 @@ impl Sim {
                     .z;
                 z - self.desc.legs[0].foot_radius_m
             })
-            .fold(f32::MAX, f32::min);
+            .fold(f32::MAX, f32::min)
+    }
+
+    /// Sets the joint coordinates and lifts the base so the lowest foot clears the ground by
+    /// 1 mm ([`Topology::SingleMultibody`]).
+    fn place_standing(&mut self, angles: [[f32; 3]; 6]) {
+        let index = self.multibodies[0];
+        let mb = robot_mut(&mut self.world.multibody_joints, index);
+        let mut disp = vec![0.0f32; mb.ndofs()];
+        for leg in 0..6 {
+            for role in 0..3 {
+                let JointRef::Link { id, .. } = self.joints[leg][role] else {
+                    unreachable!("one multibody holds every joint");
+                };
+                let link = mb.link(id).expect("link");
+                let current = link.joint.coords()[3];
+                disp[link.assembly_id()] =
+                    angles[leg][role] * self.desc.legs[leg].axis_sign[role] - current;
+            }
+        }
+        mb.apply_displacements(&disp);
+        mb.forward_kinematics(&self.world.bodies, false);
+        mb.update_rigid_bodies(&mut self.world.bodies, true);
+        let lowest = self.lowest_foot_m();
         let base_pose = *self.world.bodies[self.base].position();
         let lifted = Pose::from_parts(
             base_pose.translation + Vector::new(0.0, 0.0, 0.001 - lowest),
             base_pose.rotation,
         );
         self.world.bodies[self.base].set_position(lifted, true);
-        let mb = robot_mut(&mut self.world.multibody_joints, self.multibody);
+        let mb = robot_mut(&mut self.world.multibody_joints, index);
         mb.forward_kinematics(&self.world.bodies, true);
         mb.update_rigid_bodies(&mut self.world.bodies, true);
     }
@@ -161,11 +250,30 @@ pub const MAX_SIM_LINKS: usize = 1024;
 /// What inserting the URDF robot produced, as `Sim` keeps it.
 struct RobotHandles {
     base: RigidBodyHandle,
-    link_ids: [[usize; 3]; 6],
-    multibody: MultibodyIndex,
+    joints: [[JointRef; 3]; 6],
+    multibodies: Vec<MultibodyIndex>,
     feet: [ColliderHandle; 6],
     colliders: Vec<ColliderHandle>,
     link_bodies: Vec<(String, RigidBodyHandle)>,
+    /// Every joint of the robot, to pose it standing (unused with one multibody).
+    tree: Vec<TreeJoint>,
+}
+
+/// A joint of the robot: its bodies, its frames on them and where it lives.
+struct TreeJoint {
+    body1: RigidBodyHandle,
+    body2: RigidBodyHandle,
+    frame1: Pose,
+    frame2: Pose,
+    joint: JointRef,
+}
+
+/// A URDF joint as inserted: a multibody joint, an impulse joint, or none (a multibody
+/// joint that would have closed a kinematic loop).
+#[derive(Clone, Copy)]
+enum Inserted {
+    Multibody(Option<MultibodyJointHandle>),
+    Impulse(ImpulseJointHandle),
 }
 
 /// Gravity along -z (URDF and Foxglove are z-up), the step parameters, and the ground.
@@ -191,18 +299,29 @@ fn empty_world(config: &SimConfig) -> PhysicsWorld {
     world
 }
 
-/// Inserts the checked URDF as one multibody and finds the base, the leg links
-/// and the feet in what the loader produced.
+/// Inserts the checked URDF by the configuration's topology (one multibody, one per
+/// leg with the coxa joints impulse joints, or impulse joints only) and finds the base,
+/// the leg joints and the feet in what the loader produced.
 fn insert_robot(
     world: &mut PhysicsWorld,
     desc: &RobotDescription,
     config: &SimConfig,
 ) -> Result<RobotHandles, SimError> {
+    let mut collider_blueprint = ColliderBuilder::default()
+        .density(0.0)
+        .friction(config.robot_friction);
+    if config.topology != Topology::SingleMultibody {
+        // The multibody's DISABLE_SELF_CONTACTS, for links that are not one multibody:
+        // robot colliders (group 2) touch everything but each other.
+        collider_blueprint = collider_blueprint.collision_groups(InteractionGroups::new(
+            Group::GROUP_2,
+            !Group::GROUP_2,
+            InteractionTestMode::And,
+        ));
+    }
     let options = UrdfLoaderOptions {
         rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false),
-        collider_blueprint: ColliderBuilder::default()
-            .density(0.0)
-            .friction(config.robot_friction),
+        collider_blueprint,
         ..Default::default()
     };
     if desc.urdf.links.len() > MAX_SIM_LINKS {
@@ -225,12 +344,55 @@ fn insert_robot(
         .map(|j| j.urdf_joint_index)
         .collect();
     let collider_counts: Vec<usize> = urdf_robot.links.iter().map(|l| l.colliders.len()).collect();
-    let handles = urdf_robot.insert_using_multibody_joints(
-        &mut world.bodies,
-        &mut world.colliders,
-        &mut world.multibody_joints,
-        UrdfMultibodyOptions::DISABLE_SELF_CONTACTS,
-    );
+    let frames: Vec<(Pose, Pose)> = urdf_robot
+        .joints
+        .iter()
+        .map(|j| (j.joint.local_frame1, j.joint.local_frame2))
+        .collect();
+    // Loader joint index by URDF joint name, built once (linear in the joints).
+    let loader_joint: HashMap<&str, usize> = joint_urdf_index
+        .iter()
+        .enumerate()
+        .filter_map(|(k, &i)| Some((desc.urdf.joints.get(i)?.name.as_str(), k)))
+        .collect();
+    let leg_joint = |leg: usize, role: usize| -> Result<usize, SimError> {
+        let name = &desc.mapping.joints[leg][role];
+        loader_joint
+            .get(name.as_str())
+            .copied()
+            .ok_or_else(|| SimError::Loader {
+                what: format!(
+                    "leg {}: joint `{name}` is not among the loader's joints (merged away?)",
+                    Leg::ALL[leg]
+                ),
+            })
+    };
+    let handles = match config.topology {
+        Topology::SingleMultibody => {
+            let h = urdf_robot.insert_using_multibody_joints(
+                &mut world.bodies,
+                &mut world.colliders,
+                &mut world.multibody_joints,
+                UrdfMultibodyOptions::DISABLE_SELF_CONTACTS,
+            );
+            map_joints(h, Inserted::Multibody)
+        }
+        Topology::ImpulseJoints => {
+            let h = urdf_robot.insert_using_impulse_joints(
+                &mut world.bodies,
+                &mut world.colliders,
+                &mut world.impulse_joints,
+            );
+            map_joints(h, Inserted::Impulse)
+        }
+        Topology::LegMultibodies => {
+            let mut coxa = vec![false; frames.len()];
+            for leg in 0..6 {
+                coxa[leg_joint(leg, 0)?] = true;
+            }
+            insert_leg_multibodies(world, urdf_robot, &coxa)
+        }
+    };
     // Loader link index by URDF link name, built once (linear in the links).
     let loader_link: HashMap<&str, usize> = link_urdf_index
         .iter()
@@ -241,7 +403,58 @@ fn insert_robot(
     let base_idx = link_handle(&desc.base_link).ok_or(SimError::Loader {
         what: "the base link has no body".into(),
     })?;
-    let (link_ids, multibody) = leg_links(world, desc, &joint_urdf_index, &handles)?;
+    let joint_ref = |k: usize| -> Option<JointRef> {
+        match handles.joints[k].joint {
+            Inserted::Impulse(h) => Some(JointRef::Impulse(h)),
+            Inserted::Multibody(None) => None,
+            Inserted::Multibody(Some(_)) => {
+                let link = world
+                    .multibody_joints
+                    .rigid_body_link(handles.joints[k].link2)
+                    .expect("inserted as a multibody joint");
+                Some(JointRef::Link {
+                    multibody: link.multibody,
+                    id: link.id,
+                })
+            }
+        }
+    };
+    let mut joints = [[JointRef::Impulse(ImpulseJointHandle::invalid()); 3]; 6];
+    for leg in 0..6 {
+        for role in 0..3 {
+            let k = leg_joint(leg, role)?;
+            joints[leg][role] = joint_ref(k).ok_or_else(|| SimError::Loader {
+                what: format!(
+                    "leg {}: joint `{}` would close a kinematic loop",
+                    Leg::ALL[leg],
+                    desc.mapping.joints[leg][role]
+                ),
+            })?;
+        }
+    }
+    let mut multibodies: Vec<MultibodyIndex> = Vec::new();
+    for j in joints.iter().flatten() {
+        if let JointRef::Link { multibody, .. } = *j
+            && !multibodies.contains(&multibody)
+        {
+            multibodies.push(multibody);
+        }
+    }
+    let tree = handles
+        .joints
+        .iter()
+        .zip(&frames)
+        .enumerate()
+        .filter_map(|(k, (j, &(frame1, frame2)))| {
+            Some(TreeJoint {
+                body1: j.link1,
+                body2: j.link2,
+                frame1,
+                frame2,
+                joint: joint_ref(k)?,
+            })
+        })
+        .collect();
     let mut feet = [ColliderHandle::invalid(); 6];
     for leg in 0..6 {
         let missing = |what: &str| SimError::Loader {
@@ -262,8 +475,8 @@ fn insert_robot(
     }
     Ok(RobotHandles {
         base: handles.links[base_idx].body,
-        link_ids,
-        multibody,
+        joints,
+        multibodies,
         feet,
         colliders: handles
             .links
@@ -276,51 +489,82 @@ fn insert_robot(
             .zip(&link_urdf_index)
             .map(|(l, &i)| (desc.urdf.links[i].name.clone(), l.body))
             .collect(),
+        tree,
     })
 }
 
-/// The multibody link id of every leg joint (`[leg][role]`) and the multibody
-/// they belong to.
-fn leg_links(
-    world: &PhysicsWorld,
-    desc: &RobotDescription,
-    joint_urdf_index: &[usize],
-    handles: &rapier3d_urdf::UrdfRobotHandles<Option<MultibodyJointHandle>>,
-) -> Result<([[usize; 3]; 6], MultibodyIndex), SimError> {
-    let mut link_ids = [[0usize; 3]; 6];
-    let mut multibody = None;
-    // Loader joint index by URDF joint name, built once (linear in the joints).
-    let loader_joint: HashMap<&str, usize> = joint_urdf_index
-        .iter()
-        .enumerate()
-        .filter_map(|(k, &i)| Some((desc.urdf.joints.get(i)?.name.as_str(), k)))
-        .collect();
-    for (leg, names) in desc.mapping.joints.iter().enumerate() {
-        for (role, name) in names.iter().enumerate() {
-            let k = loader_joint
-                .get(name.as_str())
-                .copied()
-                .ok_or_else(|| SimError::Loader {
-                    what: format!(
-                        "leg {}: joint `{name}` is not among the loader's joints (merged away?)",
-                        Leg::ALL[leg]
-                    ),
-                })?;
-            if handles.joints[k].joint.is_none() {
-                return Err(SimError::Loader {
-                    what: format!(
-                        "leg {}: joint `{name}` would close a kinematic loop",
-                        Leg::ALL[leg]
-                    ),
-                });
-            }
-            let link = *world
-                .multibody_joints
-                .rigid_body_link(handles.joints[k].link2)
-                .expect("inserted as a multibody joint");
-            link_ids[leg][role] = link.id;
-            multibody = Some(link.multibody);
-        }
+/// The loader's handles with each joint's handle mapped.
+fn map_joints<H>(h: UrdfRobotHandles<H>, f: impl Fn(H) -> Inserted) -> UrdfRobotHandles<Inserted> {
+    UrdfRobotHandles {
+        links: h.links,
+        joints: h
+            .joints
+            .into_iter()
+            .map(|j| UrdfJointHandle {
+                joint: f(j.joint),
+                link1: j.link1,
+                link2: j.link2,
+            })
+            .collect(),
     }
-    Ok((link_ids, multibody.expect("six legs")))
+}
+
+/// Inserts the robot's links as the loader does, the joints marked in `impulse` (the
+/// coxa joints) as impulse joints and every other as a multibody joint: one multibody
+/// per leg, rooted at its coxa link, with self-contacts off.
+fn insert_leg_multibodies(
+    world: &mut PhysicsWorld,
+    robot: UrdfRobot,
+    impulse: &[bool],
+) -> UrdfRobotHandles<Inserted> {
+    let links: Vec<UrdfLinkHandle> = robot
+        .links
+        .into_iter()
+        .map(|link| {
+            let body = world.bodies.insert(link.body);
+            let colliders = link
+                .colliders
+                .into_iter()
+                .map(|co| UrdfColliderHandle {
+                    handle: world.colliders.insert_with_parent(
+                        co.collider,
+                        body,
+                        &mut world.bodies,
+                    ),
+                    visual: co.visual,
+                })
+                .collect();
+            UrdfLinkHandle { body, colliders }
+        })
+        .collect();
+    let joints = robot
+        .joints
+        .into_iter()
+        .enumerate()
+        .map(|(k, j)| {
+            let (link1, link2) = (links[j.link1].body, links[j.link2].body);
+            let joint = if impulse[k] {
+                Inserted::Impulse(world.impulse_joints.insert(link1, link2, j.joint, false))
+            } else {
+                let h = world.multibody_joints.insert(link1, link2, j.joint, false);
+                if let Some(h) = h {
+                    let (mb, _) = world.multibody_joints.get_mut(h).expect("just inserted");
+                    mb.set_self_contacts_enabled(false);
+                }
+                Inserted::Multibody(h)
+            };
+            UrdfJointHandle {
+                joint,
+                link1,
+                link2,
+            }
+        })
+        .collect();
+    UrdfRobotHandles { links, joints }
+}
+
+/// A multibody of the robot. Built in `Sim::new` and never removed, so its absence is a
+/// bug, not bad input. A free function so callers can borrow other fields alongside.
+fn robot_mut(joints: &mut MultibodyJointSet, index: MultibodyIndex) -> &mut Multibody {
+    joints.get_multibody_mut(index).expect("robot multibody")
 }

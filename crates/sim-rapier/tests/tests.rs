@@ -4,4 +4,5 @@ mod hostile;
 mod mcap;
 mod sensors;
 mod stand;
+mod topology;
 mod walk;
