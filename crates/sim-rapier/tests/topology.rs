@@ -161,7 +161,7 @@ fn every_topology_stands_with_its_weight_on_its_feet() {
         let weight_n = sim.total_mass_kg() * 9.81;
         // Averaged over the second second: impulse joints keep the standing robot
         // bouncing on its feet (*measured* at 16 iterations: the summed foot force swings
-        // between 0 and 75 N, the base by about 3 mm), so one step's forces need not
+        // between 0 and 49 N, the base by about 3 mm), so one step's forces need not
         // add up to the weight.
         let total: f32 = sim.take_mean_foot_forces_n().iter().sum();
         assert!(
