@@ -4,5 +4,6 @@ mod hostile;
 mod mcap;
 mod sensors;
 mod stand;
+mod topology;
 mod tree_kernels;
 mod walk;
