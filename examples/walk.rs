@@ -5,6 +5,7 @@
 //! cargo run --release --example walk -- --gait wave --yaw-rate 0.3 --mcap /tmp/walk.mcap
 //! cargo run --release --example walk -- --fast --json     # WalkerConfig::fast(): dt 1/60
 //! cargo run --release --example walk -- --disable-leg RM --json  # on five legs
+//! cargo run --release --example walk -- --topology impulse --armature-kg-m2 0 --solver-iterations 16
 //! ```
 //!
 //! Prints the run's metrics (distance, speed, heading, height, roll/pitch, falls,
@@ -23,7 +24,7 @@ use std::time::Instant;
 use clap::Parser;
 use cpu_time::ProcessTime;
 use gait_core::{BodyCommand, GaitKind, GaitMode, Leg};
-use sim_rapier::{McapLog, RobotDescription, SimError, Summary, Walker, WalkerConfig};
+use sim_rapier::{McapLog, RobotDescription, SimError, Summary, Topology, Walker, WalkerConfig};
 
 /// Command-line arguments.
 #[derive(Debug, Parser)]
@@ -63,6 +64,12 @@ struct Args {
     /// `sim_rapier::SERVO_ARMATURE_KG_M2`; 0 turns it off).
     #[arg(long)]
     armature_kg_m2: Option<f32>,
+    /// How rapier builds the robot: single (one multibody, the default), legs (one
+    /// multibody per leg) or impulse (impulse joints throughout; rapier gives those no
+    /// armature, so it needs `--armature-kg-m2 0`, and about 16 solver iterations to
+    /// walk as the multibody does: docs/performance/topologies.md).
+    #[arg(long)]
+    topology: Option<String>,
     /// Sensed contact threshold as a fraction of a foot's share of the body weight
     /// (default: the configuration's).
     #[arg(long)]
@@ -140,6 +147,10 @@ fn walker_from(args: &Args, kind: GaitKind) -> Result<Walker, BoxError> {
     config.sim = config.sim.retimed(args.dt, args.solver_iterations)?;
     if let Some(a) = args.armature_kg_m2 {
         config.sim.servo.armature_kg_m2 = a;
+    }
+    if let Some(name) = &args.topology {
+        config.sim.topology = Topology::from_name(name)
+            .ok_or_else(|| format!("unknown topology `{name}`: single, legs or impulse"))?;
     }
     if let Some(f) = args.contact_load_fraction {
         config.contact_load_fraction = f;
