@@ -328,4 +328,24 @@ mod tests {
         assert_eq!(straight.feedback(&maze, &t).reward, -1.0);
         assert!("sarsa".parse::<Rewards>().is_err());
     }
+
+    /// With straight-line closeness a move toward the goal is rewarded as
+    /// closer and one away from it as away (on a grid every move changes the
+    /// Manhattan distance by one, so there is no tie).
+    #[test]
+    fn straight_line_closeness_rewards_moves_toward_the_goal() {
+        let maze = Maze::parse("S...\n.#..\n...G\n").unwrap();
+        let r = PaperRewards {
+            closeness: Closeness::StraightLine,
+            ..PaperRewards::default()
+        };
+        let at = |col, row, a| {
+            r.feedback(&maze, &transition(&maze, Cell::new(col, row), a))
+                .reward
+        };
+        assert_eq!(at(0, 0, Action::Right), 1.0);
+        assert_eq!(at(2, 1, Action::Down), 1.0);
+        assert_eq!(at(2, 1, Action::Up), -1.0);
+        assert_eq!(at(2, 0, Action::Left), -1.0);
+    }
 }

@@ -240,4 +240,18 @@ mod tests {
         let segs = route.segments(&maze, &Geometry::default());
         assert!((segs[2].turn_rad - PI).abs() < 1e-12);
     }
+
+    /// The route's first action from each of its cells, none from the goal
+    /// (the walk ends there) or from a cell off the route; its length is its
+    /// moves times the cell edge.
+    #[test]
+    fn actions_from_cells_and_the_length_walked() {
+        let maze = Maze::parse("S..\n..G\n").unwrap();
+        let route = Route::new(&maze, vec![c(0, 0), c(1, 0), c(2, 0), c(2, 1)]).unwrap();
+        assert_eq!(route.action_from(c(0, 0)), Some(Action::Right));
+        assert_eq!(route.action_from(c(2, 0)), Some(Action::Down));
+        assert_eq!(route.action_from(c(2, 1)), None);
+        assert_eq!(route.action_from(c(0, 1)), None);
+        assert_eq!(route.length_m(&Geometry::new(40, 0.5).unwrap()), 1.5);
+    }
 }
