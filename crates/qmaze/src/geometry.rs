@@ -280,6 +280,22 @@ mod tests {
         }
     }
 
+    /// On a tall maze whose floor is far off the origin the side walls stay
+    /// centred on the floor (its middle is -2.5 m here).
+    #[test]
+    fn side_walls_are_centred_on_a_floor_off_the_origin() {
+        let maze = Maze::parse("S\n.\n.\n.\n.\nG\n").unwrap();
+        let g = Geometry::new(40, 1.0).unwrap();
+        let (lo, hi) = g.bounds_m(&maze);
+        let middle = (lo[1] + hi[1]) / 2.0;
+        assert!(middle.abs() > 2.0, "{lo:?} {hi:?}");
+        let r = g.boundary_rects(&maze, 0.2);
+        for side in &r[2..] {
+            assert!((side.center_m[1] - middle).abs() < 1e-12, "{side:?}");
+            assert!((side.half_extents_m[1] - 3.2).abs() < 1e-12, "{side:?}");
+        }
+    }
+
     /// The reference environment's state is a cell's top-left corner in
     /// pixels, 40 px a cell (its canvas): corners map back to their cell,
     /// points off a corner (in either coordinate) to none.
