@@ -43,6 +43,19 @@ impl JointGap {
 /// Built in `Sim::new` and never removed, so their absence is a bug, not bad input.
 const BUILT: &str = "robot joint built in Sim::new";
 
+/// A robot multibody and one of its links.
+fn link(
+    world: &PhysicsWorld,
+    multibody: MultibodyIndex,
+    id: usize,
+) -> (&Multibody, &MultibodyLink) {
+    let mb = world
+        .multibody_joints
+        .get_multibody(multibody)
+        .expect(BUILT);
+    (mb, mb.link(id).expect(BUILT))
+}
+
 impl JointRef {
     /// The joint's description, to set its motor and limits.
     pub(crate) fn data_mut<'a>(&self, world: &'a mut PhysicsWorld) -> &'a mut GenericJoint {
@@ -61,13 +74,7 @@ impl JointRef {
     /// The joint angle, radians, in rapier's sign (about the joint frames' x axis).
     pub(crate) fn angle(&self, world: &PhysicsWorld) -> f32 {
         match *self {
-            JointRef::Link { multibody, id } => {
-                let mb = world
-                    .multibody_joints
-                    .get_multibody(multibody)
-                    .expect(BUILT);
-                mb.link(id).expect(BUILT).joint.coords()[3]
-            }
+            JointRef::Link { multibody, id } => link(world, multibody, id).1.joint.coords()[3],
             JointRef::Impulse(h) => {
                 let (r1, r2) = self.frame_rotations(world, h);
                 twist_about_x(r1.inverse() * r2)
@@ -79,11 +86,8 @@ impl JointRef {
     pub(crate) fn velocity(&self, world: &PhysicsWorld) -> f32 {
         match *self {
             JointRef::Link { multibody, id } => {
-                let mb = world
-                    .multibody_joints
-                    .get_multibody(multibody)
-                    .expect(BUILT);
-                mb.joint_velocity(mb.link(id).expect(BUILT))[0]
+                let (mb, l) = link(world, multibody, id);
+                mb.joint_velocity(l)[0]
             }
             JointRef::Impulse(h) => {
                 let j = world.impulse_joints.get(h).expect(BUILT);
