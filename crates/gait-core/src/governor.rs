@@ -255,4 +255,152 @@ mod tests {
             }
         }
     }
+
+    /// Largest `k` in [0, 1] with |p + k d| <= r, by bisection: independent
+    /// of the quadratic in `fraction_inside`.
+    fn fraction_by_bisection(p: (f32, f32), d: (f32, f32), r: f32) -> f32 {
+        let inside = |k: f32| (p.0 + k * d.0).hypot(p.1 + k * d.1) <= r;
+        if inside(1.0) {
+            return 1.0;
+        }
+        let (mut lo, mut hi) = (0.0f32, 1.0f32);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if inside(mid) { lo = mid } else { hi = mid }
+        }
+        lo
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 3000, ..ProptestConfig::default() })]
+
+        /// From any point of the disc (radius 0.06 m, `max_stride_m`'s
+        /// default), a step `d` of up to twice the radius is cut to the
+        /// largest fraction that stays inside: the bisection's within 1e-5.
+        #[test]
+        fn fraction_inside_is_the_largest_step_that_stays_in(
+            frac in 0.0f32..1.0, angle in -3.2f32..3.2,
+            step_frac in 0.0f32..2.0, step_angle in -3.2f32..3.2,
+        ) {
+            let r = 0.06f32;
+            let p = (frac * r * angle.cos(), frac * r * angle.sin());
+            let d = (step_frac * r * step_angle.cos(), step_frac * r * step_angle.sin());
+            let k = fraction_inside(p.0, p.1, d.0, d.1, r);
+            let want = fraction_by_bisection(p, d, r);
+            prop_assert!((k - want).abs() <= 1e-5, "k {} against {} for p {:?} d {:?}", k, want, p, d);
+        }
+    }
+
+    /// A foot just outside its disc (only through rounding) may move back
+    /// in at full speed, never further out; standing still it is stopped.
+    #[test]
+    fn outside_the_disc_only_inward_motion_is_allowed() {
+        let r = 0.06f32;
+        assert_eq!(fraction_inside(0.0601, 0.0, -0.01, 0.0, r), 1.0);
+        assert_eq!(fraction_inside(0.0601, 0.0, 0.01, 0.0, r), 0.0);
+        assert_eq!(fraction_inside(0.0, -0.0601, 0.001, 0.0, r), 0.0);
+        assert_eq!(fraction_inside(0.0601, 0.0, 0.0, 0.0, r), 0.0);
+    }
+
+    /// Six legs on a ring (neutral points 0.15 m out), every foot 0.05 m
+    /// ahead of its neutral point, the body at 0.1 m/s forward, 0.02 m/s
+    /// left and 0.3 rad/s; `ground_dx_m` is how far the ground carries each
+    /// foot forward in the 10 ms tick (the legs' sideways ground velocities
+    /// differ, to see that all are scaled by the same factor).
+    fn governed(
+        stance: [bool; LEG_COUNT],
+        lifted: [bool; LEG_COUNT],
+        ground_dx_m: f32,
+    ) -> (BodyCommand, [[f32; 2]; LEG_COUNT]) {
+        let mut neutral = [[0.0f32; 3]; LEG_COUNT];
+        let mut legs = [LegState {
+            stance: true,
+            swing_u: 0.0,
+            swing_start_m: [0.0; 3],
+            foot_m: [0.0; 3],
+            held_s: 0.1,
+            disabled: false,
+            stowed: false,
+        }; LEG_COUNT];
+        for i in 0..LEG_COUNT {
+            let yaw = (i as f32) * core::f32::consts::PI / 3.0;
+            neutral[i] = [0.15 * yaw.cos(), 0.15 * yaw.sin(), -0.09];
+            legs[i].stance = stance[i];
+            legs[i].foot_m = [neutral[i][0] + 0.05, neutral[i][1], -0.09];
+        }
+        let mut velocity = BodyCommand {
+            vx_m_s: 0.1,
+            vy_m_s: 0.02,
+            yaw_rate_rad_s: 0.3,
+        };
+        let mut ground = [[0.0f32; 2]; LEG_COUNT];
+        for (i, g) in ground.iter_mut().enumerate() {
+            *g = [ground_dx_m / 0.01, 0.001 * i as f32];
+        }
+        govern(
+            &mut velocity,
+            &mut ground,
+            &legs,
+            &lifted,
+            &neutral,
+            0.06,
+            0.01,
+        );
+        (velocity, ground)
+    }
+
+    /// A stance foot 0.05 m out that would move 0.02 m further in the tick
+    /// may move only 0.01 m: the body and the ground under every leg are
+    /// slowed to half, direction kept.
+    #[test]
+    fn govern_slows_everything_by_the_stance_foots_fraction() {
+        let (v, g) = governed(
+            [true, false, false, false, false, false],
+            [false; LEG_COUNT],
+            0.02,
+        );
+        for (got, want) in [(v.vx_m_s, 0.05), (v.vy_m_s, 0.01), (v.yaw_rate_rad_s, 0.15)] {
+            assert!((got - want).abs() < 1e-5, "{} against {}", got, want);
+        }
+        for (i, gi) in g.iter().enumerate() {
+            assert!((gi[0] - 1.0).abs() < 1e-4, "leg {}: {:?}", i, gi);
+            assert!(
+                (gi[1] - 0.0005 * i as f32).abs() < 1e-6,
+                "leg {}: {:?}",
+                i,
+                gi
+            );
+        }
+    }
+
+    /// Only feet that stay down count: a swing foot, or a stance foot that
+    /// lifts this tick, may go past its disc's edge; inside, nothing changes.
+    #[test]
+    fn govern_ignores_feet_that_lift_and_steps_that_stay_inside() {
+        let untouched = |(v, g): (BodyCommand, [[f32; 2]; LEG_COUNT]), dx: f32| {
+            assert_eq!(
+                v,
+                BodyCommand {
+                    vx_m_s: 0.1,
+                    vy_m_s: 0.02,
+                    yaw_rate_rad_s: 0.3
+                }
+            );
+            for (i, gi) in g.iter().enumerate() {
+                assert_eq!(*gi, [dx / 0.01, 0.001 * i as f32]);
+            }
+        };
+        let mut lifting = [false; LEG_COUNT];
+        lifting[0] = true;
+        untouched(governed([false; LEG_COUNT], [false; LEG_COUNT], 0.02), 0.02);
+        untouched(governed([true; LEG_COUNT], [true; LEG_COUNT], 0.02), 0.02);
+        untouched(
+            governed([true, false, false, false, false, false], lifting, 0.02),
+            0.02,
+        );
+        untouched(
+            governed([true; LEG_COUNT], [false; LEG_COUNT], 0.005),
+            0.005,
+        );
+    }
 }

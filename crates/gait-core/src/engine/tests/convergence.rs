@@ -188,3 +188,36 @@ fn pattern_error_is_half_a_cycle_in_phase_and_near_zero_locked() {
     run(&mut e2, &cmd(0.05, 0.0, 0.0), 1.0, DT);
     assert!(e2.pattern_error_cycles() < 0.02);
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    /// From any phases, while the oscillators find their offsets and the
+    /// lift-off gates hold legs at their phase wrap, every foot in stance
+    /// stays inside its workspace disc (`max_stride_m` round its neutral
+    /// point), also turning: the governor slows the body when a held foot
+    /// reaches the edge.
+    #[test]
+    fn stance_feet_stay_inside_their_discs_from_random_phases(
+        p in proptest::array::uniform6(0.0f32..1.0),
+        gait in 0usize..3,
+        turn in proptest::bool::ANY,
+    ) {
+        let gait = [Gait::tripod(), Gait::tetrapod(), Gait::wave()][gait];
+        let cfg = EngineConfig::with_gait(gait);
+        let mut e = GaitEngine::with_phases(cfg, p).unwrap();
+        let walk = if turn { cmd(0.1, 0.0, 0.4) } else { cmd(0.12, 0.0, 0.0) };
+        let neutral = *e.neutral_feet_m();
+        let mut worst = 0.0f32;
+        for _ in 0..(3.0 / DT) as usize {
+            let o = *e.tick(DT, &walk).unwrap();
+            for (i, n) in neutral.iter().enumerate() {
+                if o.stance[i] {
+                    let f = e.state.legs[i].foot_m;
+                    worst = worst.max((f[0] - n[0]).hypot(f[1] - n[1]));
+                }
+            }
+        }
+        prop_assert!(worst <= cfg.max_stride_m + 1e-5, "a stance foot {} m from its neutral point", worst);
+    }
+}
