@@ -300,6 +300,9 @@ mod tests {
         assert_eq!(fraction_inside(0.0601, 0.0, 0.01, 0.0, r), 0.0);
         assert_eq!(fraction_inside(0.0, -0.0601, 0.001, 0.0, r), 0.0);
         assert_eq!(fraction_inside(0.0601, 0.0, 0.0, 0.0, r), 0.0);
+        // Inside, standing still or stepping back towards the centre: free.
+        assert_eq!(fraction_inside(0.05, 0.03, 0.0, 0.0, r), 1.0);
+        assert_eq!(fraction_inside(0.05, 0.03, -0.01, -0.01, r), 1.0);
     }
 
     /// Six legs on a ring (neutral points 0.15 m out), every foot 0.05 m

@@ -271,6 +271,7 @@ impl fmt::Display for Phase {
 
 #[cfg(test)]
 mod tests {
+    extern crate std;
     use super::*;
 
     #[test]
@@ -287,5 +288,43 @@ mod tests {
         assert_eq!(Leg::from_index(6), None);
         assert_eq!(Leg::LM.neighbours().count(), 3);
         assert_eq!(Leg::LH.neighbours().count(), 2);
+    }
+
+    /// The names other tools read: the paper's leg names (Fig. 2), the
+    /// URDF's `<leg>_<joint>_joint` names (`assets/hexapod.urdf`, e.g.
+    /// `lh_coxa_joint`), and the phase names of the CSV and MCAP logs.
+    #[test]
+    fn names_are_the_papers_and_the_urdfs() {
+        let legs = [
+            (Leg::LH, "LH", "lh"),
+            (Leg::RH, "RH", "rh"),
+            (Leg::LM, "LM", "lm"),
+            (Leg::RM, "RM", "rm"),
+            (Leg::LF, "LF", "lf"),
+            (Leg::RF, "RF", "rf"),
+        ];
+        for (leg, paper, urdf) in legs {
+            assert_eq!(leg.name(), paper);
+            assert_eq!(leg.urdf_prefix(), urdf);
+            assert_eq!(Leg::from_name(paper), Some(leg));
+            assert_eq!(Leg::from_name(urdf), Some(leg));
+        }
+        assert_eq!(Leg::from_name("lx"), None);
+        assert_eq!(Leg::from_name(""), None);
+        let joints = [
+            (Joint::Tc, "coxa", "TC"),
+            (Joint::CTr, "femur", "CTr"),
+            (Joint::FTi, "tibia", "FTi"),
+        ];
+        for (joint, robot, paper) in joints {
+            assert_eq!(joint.robot_name(), robot);
+            assert_eq!(std::format!("{joint}"), paper);
+        }
+        assert_eq!(Phase::Swing.name(), "swing");
+        assert_eq!(Phase::Stance.name(), "stance");
+        assert_eq!(
+            std::format!("{} {}", Phase::Swing, Phase::Stance),
+            "swing stance"
+        );
     }
 }
