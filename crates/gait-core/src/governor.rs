@@ -300,6 +300,11 @@ mod tests {
         assert_eq!(fraction_inside(0.0601, 0.0, 0.01, 0.0, r), 0.0);
         assert_eq!(fraction_inside(0.0, -0.0601, 0.001, 0.0, r), 0.0);
         assert_eq!(fraction_inside(0.0601, 0.0, 0.0, 0.0, r), 0.0);
+        // Outside at a slant that starts inward (mostly sideways): free; on
+        // the circle itself the quadratic decides, as for a foot inside.
+        assert_eq!(fraction_inside(0.0601, 0.0, -0.0001, 0.02, r), 1.0);
+        let k = fraction_inside(0.06, 0.0, -0.001, 0.05, r);
+        assert!((k - 0.048).abs() < 1e-3, "on the circle: {k}");
         // Inside, standing still or stepping back towards the centre: free.
         assert_eq!(fraction_inside(0.05, 0.03, 0.0, 0.0, r), 1.0);
         assert_eq!(fraction_inside(0.05, 0.03, -0.01, -0.01, r), 1.0);
