@@ -246,6 +246,17 @@ mod tests {
         assert!(worst < 2e-6, "worst sin/cos error {worst}");
     }
 
+    /// `sin` and `cos` alone (the public API a robot's code calls) are
+    /// the two halves of `sin_cos`, in that order.
+    #[test]
+    fn sin_and_cos_within_2e_6_of_std() {
+        for x in grid(-7.0, 7.0, 10_000) {
+            let xd = x as f64;
+            assert!((sin(x) as f64 - xd.sin()).abs() < 2e-6, "sin({x})");
+            assert!((cos(x) as f64 - xd.cos()).abs() < 2e-6, "cos({x})");
+        }
+    }
+
     #[test]
     fn sin_cos_cycles_within_2e_6_of_std() {
         let mut worst = 0.0f64;
