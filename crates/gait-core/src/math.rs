@@ -285,6 +285,39 @@ mod tests {
         assert!(worst < 2e-6, "worst atan2 error {worst}");
         assert_eq!(atan2(0.0, 0.0), 0.0);
         assert!(atan2(f32::NAN, 1.0).is_nan());
+        // NaN beside an infinity is NaN too, not the infinity's limit.
+        assert!(atan2(f32::NAN, f32::INFINITY).is_nan());
+        assert!(atan2(f32::INFINITY, f32::NAN).is_nan());
+        // Infinities: the limits of the ratio, as std (IEEE 754) gives them.
+        let inf = f32::INFINITY;
+        for (y, x) in [
+            (inf, 1.0),
+            (1.0, inf),
+            (inf, inf),
+            (-inf, -inf),
+            (1.0, -inf),
+            (-inf, 2.0),
+            (inf, -inf),
+        ] {
+            let want = (y as f64).atan2(x as f64);
+            assert!(
+                (atan2(y, x) as f64 - want).abs() < 2e-6,
+                "atan2({y}, {x}) = {} against {want}",
+                atan2(y, x)
+            );
+        }
+    }
+
+    /// `atan` is `atan2(x, 1)`: within 2e-6 of std, odd, and π/2 at infinity.
+    #[test]
+    fn atan_within_2e_6_of_std() {
+        for x in grid(-50.0, 50.0, 20_000) {
+            assert!(
+                (atan(x) as f64 - (x as f64).atan()).abs() < 2e-6,
+                "atan({x})"
+            );
+        }
+        assert!((atan(f32::INFINITY) - FRAC_PI_2).abs() < 1e-6);
     }
 
     #[test]
