@@ -256,6 +256,67 @@ mod tests {
         }
     }
 
+    /// A pivot 0.5 micrometre from a held stance foot's neutral point moves
+    /// the ground under it at 2.5e-7 m/s, under the 1e-6 m/s below which a
+    /// foot does not limit the command: the command passes whole although
+    /// that foot stands outside its disc (where any real motion of it would
+    /// be stopped).
+    #[test]
+    fn a_foot_the_command_barely_moves_does_not_limit_it() {
+        let cfg = EngineConfig::default();
+        let mut neutral = [[0.0f32; 3]; LEG_COUNT];
+        for (i, n) in neutral.iter_mut().enumerate() {
+            let yaw = (i as f32) * core::f32::consts::PI / 3.0 + 0.5;
+            *n = [0.15 * yaw.cos(), 0.15 * yaw.sin(), -0.09];
+        }
+        let mut legs = [LegState {
+            stance: false,
+            swing_u: 0.5,
+            swing_start_m: [0.0; 3],
+            foot_m: [0.0; 3],
+            held_s: 0.0,
+            disabled: false,
+            stowed: false,
+        }; LEG_COUNT];
+        legs[0].stance = true;
+        legs[0].held_s = 0.1;
+        legs[0].foot_m = [neutral[0][0] + 1.2 * cfg.max_stride_m, neutral[0][1], -0.09];
+        let w = 0.5f32;
+        let pivot = [neutral[0][0] + 5e-7, neutral[0][1]];
+        let command = BodyCommand {
+            vx_m_s: w * pivot[1],
+            vy_m_s: -w * pivot[0],
+            yaw_rate_rad_s: w,
+        };
+        let gv = command.ground_velocity_at(neutral[0]);
+        let speed = gv[0].hypot(gv[1]);
+        assert!(speed > 1e-7 && speed < 1e-6, "{speed}");
+        let out = reserve_limited(
+            &cfg,
+            &neutral,
+            &legs,
+            &[0.5; LEG_COUNT],
+            &[1.0; LEG_COUNT],
+            &command,
+        );
+        assert_eq!(out, command);
+        // The same foot with the pivot 10 cm away (0.05 m/s under it) stops the body.
+        let far = BodyCommand {
+            vx_m_s: w * pivot[1],
+            vy_m_s: -w * (pivot[0] + 0.1),
+            yaw_rate_rad_s: w,
+        };
+        let out = reserve_limited(
+            &cfg,
+            &neutral,
+            &legs,
+            &[0.5; LEG_COUNT],
+            &[1.0; LEG_COUNT],
+            &far,
+        );
+        assert_eq!(out.yaw_rate_rad_s, 0.0);
+    }
+
     /// Largest `k` in [0, 1] with |p + k d| <= r, by bisection: independent
     /// of the quadratic in `fraction_inside`.
     fn fraction_by_bisection(p: (f32, f32), d: (f32, f32), r: f32) -> f32 {

@@ -80,6 +80,122 @@ fn segment_distance(a: [f32; 2], b: [f32; 2], p: [f32; 2]) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    /// The margin without a hull algorithm, in f64: outside the support
+    /// polygon, the distance to the nearest segment between any two stance
+    /// feet (the polygon's nearest edge is one of them, and every such
+    /// segment lies inside it); inside, the distance to the nearest line
+    /// through two feet with every foot on one side of it (the polygon's
+    /// edges). Inside means inside some triangle of three feet.
+    fn brute_force_margin(pts: &[[f64; 2]], c: [f64; 2]) -> f64 {
+        let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| {
+            (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+        };
+        let dist =
+            |a: [f64; 2], b: [f64; 2]| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
+        let seg = |a: [f64; 2], b: [f64; 2]| {
+            // Nearest of the two ends, or the foot of the perpendicular if
+            // it falls between them.
+            let l = dist(a, b);
+            let along = ((c[0] - a[0]) * (b[0] - a[0]) + (c[1] - a[1]) * (b[1] - a[1])) / l;
+            let ends = dist(a, c).min(dist(b, c));
+            if along > 0.0 && along < l {
+                ends.min(cross(a, b, c).abs() / l)
+            } else {
+                ends
+            }
+        };
+        let n = pts.len();
+        let mut inside = false;
+        for i in 0..n {
+            for j in 0..n {
+                for k in 0..n {
+                    let (a, b, d) = (pts[i], pts[j], pts[k]);
+                    if cross(a, b, d) > 0.0
+                        && cross(a, b, c) > 0.0
+                        && cross(b, d, c) > 0.0
+                        && cross(d, a, c) > 0.0
+                    {
+                        inside = true;
+                    }
+                }
+            }
+        }
+        let mut best = f64::INFINITY;
+        for i in 0..n {
+            for j in 0..n {
+                let (a, b) = (pts[i], pts[j]);
+                if dist(a, b) == 0.0 {
+                    continue;
+                }
+                if inside {
+                    if (0..n).all(|k| cross(a, b, pts[k]) >= -1e-12) {
+                        best = best.min(cross(a, b, c).abs() / dist(a, b));
+                    }
+                } else {
+                    best = best.min(seg(a, b));
+                }
+            }
+        }
+        if inside { best } else { -best }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 3000, ..ProptestConfig::default() })]
+
+        /// Against the brute force above: six feet anywhere in a 0.6 m square,
+        /// any of them down (no margin with fewer than three), the centre of
+        /// mass inside or outside their polygon.
+        #[test]
+        fn margin_matches_a_brute_force_reference(
+            feet in proptest::array::uniform6(proptest::array::uniform2(-0.3f32..0.3)),
+            mask in 0u8..64,
+            com in proptest::array::uniform2(-0.4f32..0.4),
+        ) {
+            let stance: [bool; LEG_COUNT] = core::array::from_fn(|i| mask & (1 << i) != 0);
+            let feet3: [[f32; 3]; LEG_COUNT] = core::array::from_fn(|i| [feet[i][0], feet[i][1], -0.1]);
+            let mut pts = [[0.0f64; 2]; LEG_COUNT];
+            let mut n = 0;
+            for i in (0..LEG_COUNT).filter(|&i| stance[i]) {
+                pts[n] = [f64::from(feet[i][0]), f64::from(feet[i][1])];
+                n += 1;
+            }
+            if n < 3 {
+                prop_assert_eq!(stability_margin_m(&feet3, &stance, com), None);
+                return Ok(());
+            }
+            let want = brute_force_margin(&pts[..n], [f64::from(com[0]), f64::from(com[1])]);
+            let got = stability_margin_m(&feet3, &stance, com).unwrap();
+            prop_assert!((f64::from(got) - want).abs() < 1e-5, "margin {} vs brute force {}", got, want);
+        }
+    }
+
+    #[test]
+    fn margin_of_a_tilted_triangle() {
+        // Feet at (0.2, 0.1), (-0.1, 0.3), (-0.2, -0.2); the centre of mass
+        // at (0, 0.05) is inside, nearest the edge from (-0.2, -0.2) to
+        // (0.2, 0.1), by hand: edge (0.4, 0.3) of length 0.5, offset
+        // (0.2, 0.25), |cross| / length = (0.4 * 0.25 - 0.3 * 0.2) / 0.5
+        // = 0.08 (the other two edges: 0.153 and 0.147).
+        let mut feet = [[0.0f32; 3]; LEG_COUNT];
+        feet[0] = [0.2, 0.1, 0.0];
+        feet[2] = [-0.1, 0.3, 0.0];
+        feet[4] = [-0.2, -0.2, 0.0];
+        let stance = [true, false, true, false, true, false];
+        let m = stability_margin_m(&feet, &stance, [0.0, 0.05]).unwrap();
+        assert!((m - 0.08).abs() < 1e-6, "{m}");
+        // Outside beyond the corner (0.2, 0.1): the distance to it, 0.5.
+        let m = stability_margin_m(&feet, &stance, [0.5, 0.5]).unwrap();
+        assert!((m + 0.5).abs() < 1e-6, "{m}");
+    }
+
+    #[test]
+    fn three_feet_at_one_point_give_minus_the_distance_to_it() {
+        let feet = [[0.1f32, 0.2, 0.0]; LEG_COUNT];
+        let m = stability_margin_m(&feet, &[true; LEG_COUNT], [0.4, -0.2]).unwrap();
+        assert!((m + 0.5).abs() < 1e-6, "{m}");
+    }
 
     #[test]
     fn margin_of_a_square_and_outside_points() {
