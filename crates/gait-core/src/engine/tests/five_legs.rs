@@ -2,7 +2,7 @@
 
 use super::*;
 use crate::gait::{FIVE_LEG_DUTY, GaitKind};
-use crate::leg::Segment;
+use crate::leg::{Segment, Side};
 use crate::oscillator::random_phases;
 use crate::stability::stability_margin_m;
 
@@ -248,4 +248,52 @@ fn disabling_at_random_moments_never_ends_in_a_wrong_pattern() {
         }
     }
     assert!(stuck.is_empty(), "stuck: {stuck:?}");
+}
+
+/// With the left middle leg disabled, the neutral points of the left front
+/// and hind legs turn towards the gap (front counter-clockwise, its foot
+/// backward; hind clockwise, its foot forward; `five_leg_turn_rad` each) at one `five_leg_turn_rad`
+/// per `transition_cycles` cycles of the last tick's frequency: the same
+/// step `turn * f * dt / cycles` every tick until they are there; the right
+/// side does not turn.
+#[test]
+fn the_five_leg_turn_ramps_at_one_turn_per_transition() {
+    let cfg = EngineConfig {
+        transition_cycles: 2.0,
+        ..EngineConfig::default()
+    };
+    let mut e = GaitEngine::new(cfg).unwrap();
+    walk_checked(&mut e, 2.0, 3);
+    e.disable_leg(Leg::LM).unwrap();
+    let turn = cfg.five_leg_turn_rad;
+    let (lf, lh) = (Leg::LF.index(), Leg::LH.index());
+    let mut cycles = 0.0f32;
+    let mut ticks = 0;
+    while e.state.turn_rad[lf] < turn || e.state.turn_rad[lh] > -turn {
+        let f = e.output.frequency_hz;
+        let before = e.state.turn_rad;
+        e.tick(SETTLE_DT_S, &WALK).unwrap();
+        let step = turn * f * SETTLE_DT_S / 2.0;
+        let now = e.state.turn_rad;
+        let want_lf = before[lf] + step.min(turn - before[lf]);
+        let want_lh = before[lh] - step.min(before[lh] + turn);
+        assert!(
+            (now[lf] - want_lf).abs() < 1e-6,
+            "tick {ticks}: LF {} vs {want_lf}",
+            now[lf]
+        );
+        assert!(
+            (now[lh] - want_lh).abs() < 1e-6,
+            "tick {ticks}: LH {} vs {want_lh}",
+            now[lh]
+        );
+        for leg in Leg::ALL.iter().filter(|l| l.side() == Side::Right) {
+            assert_eq!(now[leg.index()], 0.0, "{leg}");
+        }
+        cycles += f * SETTLE_DT_S;
+        ticks += 1;
+        assert!(ticks < 5_000, "the turn never arrives");
+    }
+    // There in two cycles (to one tick).
+    assert!((cycles - 2.0).abs() < 0.05, "{cycles} cycles");
 }
