@@ -297,3 +297,33 @@ fn the_five_leg_turn_ramps_at_one_turn_per_transition() {
     // There in two cycles (to one tick).
     assert!((cycles - 2.0).abs() < 0.05, "{cycles} cycles");
 }
+
+/// The path to the stow point is checked along its way, not only at its
+/// ends: with the femur's lower limit at -1.480 rad the walking workspace
+/// (whose lowest femur angle is -1.4785 rad at the default geometry), the
+/// stow point (-1.064) and the touch-down points are in reach, but the
+/// stow path rising from the disc's edge needs -1.4819 rad on its way:
+/// disabling a leg is refused before anything changes.
+#[test]
+fn a_stow_path_out_of_reach_on_its_way_is_an_error() {
+    let mut cfg = EngineConfig::default();
+    for leg in &mut cfg.geometry.legs {
+        leg.limits[1] = crate::JointLimit::new(-1.480, leg.limits[1].max_rad);
+    }
+    let mut e = GaitEngine::new(cfg).unwrap();
+    let n = e.neutral_feet_m()[Leg::RM.index()];
+    let stow = [n[0], n[1], n[2] + cfg.lift_height_m];
+    assert!(cfg.geometry.inverse(Leg::RM, stow).is_ok());
+    let before = e;
+    assert!(matches!(
+        e.disable_leg(Leg::RM),
+        Err(Error::Kinematics { leg: Leg::RM, .. })
+    ));
+    assert_eq!(e, before);
+    // 0.01 rad more room and it is allowed.
+    for leg in &mut cfg.geometry.legs {
+        leg.limits[1] = crate::JointLimit::new(-1.490, leg.limits[1].max_rad);
+    }
+    let mut e = GaitEngine::new(cfg).unwrap();
+    e.disable_leg(Leg::RM).unwrap();
+}
