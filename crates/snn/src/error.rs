@@ -83,6 +83,33 @@ pub enum SnnError {
     /// The robot stands exactly on the predator: no strike direction exists.
     #[error("robot and toad are at the same position: the stimulus angle is undefined")]
     CoincidentPositions,
+    /// An operator program (the `program` module) is malformed: a view outside
+    /// its base, mismatched shapes, a bad parameter, a write to a read-only signal.
+    #[error("bad operator program: {op}: {problem}")]
+    BadProgram {
+        /// The operator (index and kind) or part of the program at fault.
+        op: String,
+        /// What is wrong with it.
+        problem: String,
+    },
+    /// A host callback of an operator program reported a failure; the caller
+    /// that supplied the callback holds the details.
+    #[error("host callback of operator {op} failed")]
+    HostFailed {
+        /// Index of the operator in the program.
+        op: usize,
+    },
+    /// A value computed while running a program was NaN or infinite where the
+    /// model cannot use it (e.g. a neuron's input current).
+    #[error("non-finite {what} at step {step}, operator {op}")]
+    NonFiniteState {
+        /// Which quantity.
+        what: &'static str,
+        /// Index of the operator.
+        op: usize,
+        /// The step (1-based) being computed.
+        step: u64,
+    },
     /// Training diverged or produced a non-finite loss.
     #[error("training diverged at epoch {epoch}: loss {loss}")]
     TrainingDiverged {

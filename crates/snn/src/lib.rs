@@ -34,6 +34,7 @@ pub mod error;
 pub mod escape;
 pub mod network;
 pub mod neurons;
+pub mod program;
 pub mod simulator;
 pub mod solver;
 pub mod synapse;

@@ -1,0 +1,603 @@
+//! Each native op against hand-computed values, and malformed programs.
+
+use super::*;
+
+const DT: f64 = 0.001;
+
+fn base(init: &[f64]) -> BaseSpec {
+    BaseSpec {
+        init: init.to_vec(),
+        readonly: false,
+    }
+}
+
+fn ro(init: &[f64]) -> BaseSpec {
+    BaseSpec {
+        init: init.to_vec(),
+        readonly: true,
+    }
+}
+
+/// Bases 0 (step) and 1 (time), then `extra`; the ops after a TimeUpdate.
+fn program(extra: Vec<BaseSpec>, ops: Vec<OpSpec>, probes: Vec<ProbeSpec>) -> ProgramSpec {
+    let mut bases = vec![base(&[0.0]), base(&[0.0])];
+    bases.extend(extra);
+    let mut all = vec![OpSpec::TimeUpdate {
+        step: ViewSpec::scalar(0, 0),
+        time: ViewSpec::scalar(1, 0),
+    }];
+    all.extend(ops);
+    ProgramSpec {
+        dt: DT,
+        bases,
+        ops: all,
+        probes,
+        step: ViewSpec::scalar(0, 0),
+    }
+}
+
+fn no_host(_: usize, _: &mut HostIo) -> Result<(), SnnError> {
+    panic!("no host op in this program")
+}
+
+fn run(spec: ProgramSpec, steps: u64) -> Program {
+    let mut p = Program::new(spec).expect("valid program");
+    p.run_steps(steps, no_host).expect("runs");
+    p
+}
+
+fn bad_problem(spec: ProgramSpec) -> String {
+    match Program::new(spec) {
+        Err(SnnError::BadProgram { op, problem }) => format!("{op}: {problem}"),
+        other => panic!("expected BadProgram, got {other:?}"),
+    }
+}
+
+#[test]
+fn time_update_counts_steps_and_time() {
+    let p = run(program(vec![], vec![], vec![]), 3);
+    assert_eq!(p.base(0).unwrap(), &[3.0]);
+    // Nengo: time = step * dt.
+    assert_eq!(p.base(1).unwrap(), &[3.0 * DT]);
+    assert_eq!(p.n_steps(), 3.0);
+}
+
+#[test]
+fn reset_then_dot_inc_is_a_matrix_vector_product() {
+    // y = 0; y += [[1, 2], [3, 4]] @ [1, 10] -> [21, 43], every step anew.
+    let spec = program(
+        vec![
+            base(&[5.0, 5.0]),
+            ro(&[1.0, 2.0, 3.0, 4.0]),
+            base(&[1.0, 10.0]),
+        ],
+        vec![
+            OpSpec::Reset {
+                dst: ViewSpec::range(2, 0, 2),
+                value: 0.0,
+            },
+            OpSpec::DotInc {
+                a: ViewSpec::dense(3, 0, &[2, 2]),
+                x: ViewSpec::range(4, 0, 2),
+                y: ViewSpec::range(2, 0, 2),
+            },
+        ],
+        vec![],
+    );
+    let p = run(spec, 2);
+    assert_eq!(p.base(2).unwrap(), &[21.0, 43.0]);
+}
+
+#[test]
+fn dot_inc_with_a_transposed_view_and_a_scalar() {
+    // A^T as strides (1, 2) of [[1, 2], [3, 4]]: [[1, 3], [2, 4]] @ [1, 1] = [4, 6];
+    // then a scalar 0.5 times x: + [0.5, 0.5].
+    let spec = program(
+        vec![
+            base(&[0.0, 0.0]),
+            ro(&[1.0, 2.0, 3.0, 4.0]),
+            base(&[1.0, 1.0]),
+            ro(&[0.5]),
+        ],
+        vec![
+            OpSpec::DotInc {
+                a: ViewSpec {
+                    base: 3,
+                    offset: 0,
+                    shape: vec![2, 2],
+                    strides: vec![1, 2],
+                },
+                x: ViewSpec::range(4, 0, 2),
+                y: ViewSpec::range(2, 0, 2),
+            },
+            OpSpec::DotInc {
+                a: ViewSpec::scalar(5, 0),
+                x: ViewSpec::range(4, 0, 2),
+                y: ViewSpec::range(2, 0, 2),
+            },
+        ],
+        vec![],
+    );
+    let p = run(spec, 1);
+    assert_eq!(p.base(2).unwrap(), &[4.5, 6.5]);
+}
+
+#[test]
+fn copy_with_slices_index_arrays_and_repeats() {
+    // dst[[0, 0, -1]] += src[1:4] = [2, 3, 4]: dst[0] += 2 + 3, dst[2] += 4
+    // (np.add.at semantics); then a plain set of a strided view.
+    let spec = program(
+        vec![
+            base(&[1.0, 2.0, 3.0, 4.0]),
+            base(&[0.0, 0.0, 0.0]),
+            base(&[0.0, 0.0]),
+        ],
+        vec![
+            OpSpec::Copy {
+                src: ViewSpec::range(2, 1, 3),
+                dst: ViewSpec::range(3, 0, 3),
+                src_index: None,
+                dst_index: Some(vec![0, 0, -1]),
+                inc: true,
+            },
+            OpSpec::Copy {
+                src: ViewSpec {
+                    base: 2,
+                    offset: 0,
+                    shape: vec![2],
+                    strides: vec![2],
+                },
+                dst: ViewSpec::range(4, 0, 2),
+                src_index: None,
+                dst_index: None,
+                inc: false,
+            },
+        ],
+        vec![],
+    );
+    let p = run(spec, 1);
+    assert_eq!(p.base(3).unwrap(), &[5.0, 0.0, 4.0]);
+    assert_eq!(p.base(4).unwrap(), &[1.0, 3.0]);
+}
+
+#[test]
+fn copy_src_index_selects_and_repeated_set_is_refused() {
+    let spec = program(
+        vec![base(&[1.0, 2.0, 3.0]), base(&[0.0, 0.0])],
+        vec![OpSpec::Copy {
+            src: ViewSpec::range(2, 0, 3),
+            dst: ViewSpec::range(3, 0, 2),
+            src_index: Some(vec![2, 0]),
+            dst_index: None,
+            inc: false,
+        }],
+        vec![],
+    );
+    assert_eq!(run(spec, 1).base(3).unwrap(), &[3.0, 1.0]);
+    let spec = program(
+        vec![base(&[1.0, 2.0]), base(&[0.0, 0.0])],
+        vec![OpSpec::Copy {
+            src: ViewSpec::range(2, 0, 2),
+            dst: ViewSpec::range(3, 0, 2),
+            src_index: None,
+            dst_index: Some(vec![1, 1]),
+            inc: false,
+        }],
+        vec![],
+    );
+    assert!(bad_problem(spec).contains("repeated destination indices"));
+}
+
+#[test]
+fn elementwise_inc_broadcasts_as_nengo() {
+    // Y (2, 3) += A (2, 1) * X (3,): rows scaled by 1 and 2; then Y2 (3,) += 2 * X.
+    let spec = program(
+        vec![
+            base(&[0.0; 6]),
+            ro(&[1.0, 2.0]),
+            ro(&[1.0, 2.0, 3.0]),
+            base(&[10.0, 10.0, 10.0]),
+            ro(&[2.0]),
+        ],
+        vec![
+            OpSpec::ElementwiseInc {
+                a: ViewSpec::dense(3, 0, &[2, 1]),
+                x: ViewSpec::range(4, 0, 3),
+                y: ViewSpec::dense(2, 0, &[2, 3]),
+            },
+            OpSpec::ElementwiseInc {
+                a: ViewSpec::scalar(6, 0),
+                x: ViewSpec::range(4, 0, 3),
+                y: ViewSpec::range(5, 0, 3),
+            },
+        ],
+        vec![],
+    );
+    let p = run(spec, 1);
+    assert_eq!(p.base(2).unwrap(), &[1.0, 2.0, 3.0, 2.0, 4.0, 6.0]);
+    assert_eq!(p.base(5).unwrap(), &[12.0, 14.0, 16.0]);
+}
+
+#[test]
+fn elementwise_inc_refuses_incompatible_shapes() {
+    let spec = program(
+        vec![base(&[0.0; 3]), ro(&[1.0, 2.0]), ro(&[1.0, 2.0, 3.0])],
+        vec![OpSpec::ElementwiseInc {
+            a: ViewSpec::range(3, 0, 2),
+            x: ViewSpec::range(4, 0, 3),
+            y: ViewSpec::range(2, 0, 3),
+        }],
+        vec![],
+    );
+    assert!(bad_problem(spec).contains("incompatible shapes"));
+}
+
+fn lif_program(j: f64, v0: f64) -> ProgramSpec {
+    // Bases: 2 J, 3 output, 4 voltage, 5 refractory_time.
+    program(
+        vec![base(&[j]), base(&[0.0]), base(&[v0]), base(&[0.0])],
+        vec![OpSpec::Neurons {
+            kind: NeuronKind::Lif {
+                tau_rc: 0.02,
+                tau_ref: 0.002,
+                min_voltage: 0.0,
+                amplitude: 1.0,
+            },
+            j: ViewSpec::range(2, 0, 1),
+            output: ViewSpec::range(3, 0, 1),
+            voltage: Some(ViewSpec::range(4, 0, 1)),
+            refractory: Some(ViewSpec::range(5, 0, 1)),
+        }],
+        vec![ProbeSpec {
+            view: ViewSpec::range(3, 0, 1),
+            period: 1.0,
+        }],
+    )
+}
+
+#[test]
+fn lif_first_step_is_the_discretised_lowpass_of_nengo() {
+    // v = 0 - (2 - 0) expm1(-0.001 / 0.02) = 2 (1 - e^-0.05).
+    let p = run(lif_program(2.0, 0.0), 1);
+    assert_eq!(p.base(4).unwrap(), &[0.09754115099857198]);
+    assert_eq!(p.base(3).unwrap(), &[0.0]);
+    assert_eq!(p.base(5).unwrap(), &[-DT]);
+}
+
+#[test]
+fn lif_spike_sets_refractory_time_from_the_spike_time() {
+    // v0 = 0.99, J = 2: v = 0.99 - 1.01 expm1(-0.05) > 1, a spike of 1/dt;
+    // t_spike = dt + tau_rc log1p(-(v - 1) / (J - 1)), refractory = tau_ref + t_spike.
+    let p = run(lif_program(2.0, 0.99), 1);
+    let v = 0.99 - (2.0 - 0.99) * (-0.05f64).exp_m1();
+    let t_spike = DT + 0.02 * (-(v - 1.0) / (2.0 - 1.0)).ln_1p();
+    assert_eq!(p.base(3).unwrap(), &[1000.0]);
+    assert_eq!(p.base(4).unwrap(), &[0.0]);
+    assert_eq!(p.base(5).unwrap(), &[0.002 + t_spike]);
+    assert!(t_spike > 0.0 && t_spike < DT);
+}
+
+#[test]
+fn lif_fires_63_spikes_in_one_second_at_j2() {
+    // Nengo 4.1: LIF rate at J = 2 is 1 / (tau_ref + tau_rc ln 2) = 63.04 Hz;
+    // from v = 0 a second holds 63 spikes (crates/snn/src/neurons/stepper.rs pins the same).
+    let p = run(lif_program(2.0, 0.0), 1000);
+    let spikes: f64 = p.probe_data(0).unwrap().iter().sum::<f64>() * DT;
+    assert_eq!(spikes, 63.0);
+}
+
+#[test]
+fn lif_rate_relu_and_spiking_relu_outputs() {
+    let spec = program(
+        vec![
+            base(&[2.0, 0.5]),
+            base(&[0.0, 0.0]),
+            base(&[-1.0, 3.0]),
+            base(&[0.0, 0.0]),
+            base(&[0.5, 0.5]),
+            base(&[0.0, 0.0]),
+            base(&[0.9995, 0.0]),
+        ],
+        vec![
+            OpSpec::Neurons {
+                kind: NeuronKind::LifRate {
+                    tau_rc: 0.02,
+                    tau_ref: 0.002,
+                    amplitude: 1.0,
+                },
+                j: ViewSpec::range(2, 0, 2),
+                output: ViewSpec::range(3, 0, 2),
+                voltage: None,
+                refractory: None,
+            },
+            OpSpec::Neurons {
+                kind: NeuronKind::RectifiedLinear { amplitude: 2.0 },
+                j: ViewSpec::range(4, 0, 2),
+                output: ViewSpec::range(5, 0, 2),
+                voltage: None,
+                refractory: None,
+            },
+            OpSpec::Neurons {
+                kind: NeuronKind::SpikingRectifiedLinear { amplitude: 1.0 },
+                j: ViewSpec::range(6, 0, 2),
+                output: ViewSpec::range(7, 0, 2),
+                voltage: Some(ViewSpec::range(8, 0, 2)),
+                refractory: None,
+            },
+        ],
+        vec![],
+    );
+    let p = run(spec, 1);
+    // LIFRate: 1 / (0.002 + 0.02 log1p(1 / (2 - 1))) and 0 below threshold.
+    assert_eq!(p.base(3).unwrap(), &[63.04000219064139, 0.0]);
+    assert_eq!(p.base(5).unwrap(), &[0.0, 6.0]);
+    // v = 0.9995 + 0.5 * 0.001 = 1.0: one spike (1/dt), v back to 0.
+    assert_eq!(p.base(7).unwrap(), &[1000.0, 0.0]);
+    assert_eq!(p.base(8).unwrap(), &[0.0, 0.0005]);
+}
+
+#[test]
+fn neuron_nan_current_is_a_typed_error() {
+    // J = inf * 0 = NaN, made by an ElementwiseInc before the neurons (op 2).
+    let mut spec = lif_program(0.0, 0.0);
+    spec.bases.push(ro(&[f64::INFINITY]));
+    spec.bases.push(ro(&[0.0]));
+    spec.ops.insert(
+        1,
+        OpSpec::ElementwiseInc {
+            a: ViewSpec::range(6, 0, 1),
+            x: ViewSpec::range(7, 0, 1),
+            y: ViewSpec::range(2, 0, 1),
+        },
+    );
+    let mut p = Program::new(spec).unwrap();
+    let e = p.run_steps(1, no_host).unwrap_err();
+    assert_eq!(
+        e,
+        SnnError::NonFiniteState {
+            what: "neuron input current",
+            op: 2,
+            step: 1
+        }
+    );
+}
+
+#[test]
+fn nan_initial_values_are_refused() {
+    let spec = program(vec![base(&[f64::NAN])], vec![], vec![]);
+    assert!(bad_problem(spec).contains("initial value contains NaN"));
+}
+
+fn filter_program(
+    filter: FilterKind,
+    nx: usize,
+    x0: &[f64],
+    u: f64,
+    mode: WriteMode,
+) -> ProgramSpec {
+    let mut x = x0.to_vec();
+    x.resize(nx, 0.0);
+    program(
+        vec![base(&[u]), base(&[0.25]), base(&x)],
+        vec![OpSpec::LinearFilter {
+            input: ViewSpec::range(2, 0, 1),
+            output: ViewSpec::range(3, 0, 1),
+            state: ViewSpec::dense(4, 0, &[nx, 1]),
+            filter,
+            mode,
+        }],
+        vec![ProbeSpec {
+            view: ViewSpec::range(3, 0, 1),
+            period: 1.0,
+        }],
+    )
+}
+
+#[test]
+fn lowpass_one_x_steps_a_unit_input() {
+    // Lowpass(0.005) at dt = 0.001, zoh: a = exp(-0.2), b = 1 - a.
+    let (a, b) = (0.8187307530779818, 0.18126924692201815);
+    let p = run(
+        filter_program(FilterKind::OneX { a, b }, 1, &[0.0], 1.0, WriteMode::Set),
+        2,
+    );
+    assert_eq!(
+        p.probe_data(0).unwrap(),
+        &[0.18126924692201815, 0.3296799539643607]
+    );
+}
+
+#[test]
+fn inc_mode_adds_and_no_x_scales() {
+    let p = run(
+        filter_program(FilterKind::NoX { d: 3.0 }, 0, &[], 2.0, WriteMode::Inc),
+        2,
+    );
+    // Output starts at 0.25 and gains 3 * 2 each step.
+    assert_eq!(p.probe_data(0).unwrap(), &[6.25, 12.25]);
+}
+
+#[test]
+fn general_filter_outputs_before_updating_the_state() {
+    // A = [[0.5, 0.1], [0, 0.25]], B = [1, 2], C = [1, -1], D = 0.5, u = 2, x0 = [1, 1]:
+    // y1 = C x0 + D u = 1; x1 = A x0 + B u = [2.6, 4.25]; y2 = C x1 + 1 = -0.65.
+    let filter = FilterKind::General {
+        a: vec![0.5, 0.1, 0.0, 0.25],
+        b: vec![1.0, 2.0],
+        c: vec![1.0, -1.0],
+        d: 0.5,
+    };
+    let p = run(
+        filter_program(filter, 2, &[1.0, 1.0], 2.0, WriteMode::Set),
+        2,
+    );
+    assert_eq!(p.probe_data(0).unwrap(), &[1.0, -0.6499999999999999]);
+    let nod = FilterKind::NoD {
+        a: vec![0.5, 0.1, 0.0, 0.25],
+        b: vec![1.0, 2.0],
+        c: vec![1.0, -1.0],
+    };
+    // NoD: x1 = [2.6, 4.25] first, then y1 = C x1 = -1.65.
+    let p = run(filter_program(nod, 2, &[1.0, 1.0], 2.0, WriteMode::Set), 1);
+    assert_eq!(p.probe_data(0).unwrap(), &[2.6 - 4.25]);
+    assert_eq!(p.base(4).unwrap(), &[2.6, 4.25]);
+}
+
+#[test]
+fn probes_sample_when_the_step_modulo_the_period_is_below_one() {
+    // Nengo's `n_steps % period < 1`: period 2.5 samples after steps 3, 5, 8, 10.
+    let spec = program(
+        vec![],
+        vec![],
+        vec![ProbeSpec {
+            view: ViewSpec::scalar(0, 0),
+            period: 2.5,
+        }],
+    );
+    let mut p = run(spec, 10);
+    assert_eq!(p.probe_data(0).unwrap(), &[3.0, 5.0, 8.0, 10.0]);
+    assert_eq!(p.take_probe_data(0).unwrap(), vec![3.0, 5.0, 8.0, 10.0]);
+    assert!(p.probe_data(0).unwrap().is_empty());
+    p.reset();
+    assert_eq!(p.n_steps(), 0.0);
+}
+
+#[test]
+fn host_ops_see_inputs_and_write_outputs_in_order() {
+    // Host 7 doubles base 2 into base 3; the Copy after it sees the new value.
+    let spec = program(
+        vec![base(&[1.5]), base(&[0.0]), base(&[0.0])],
+        vec![
+            OpSpec::Host {
+                id: 7,
+                inputs: vec![ViewSpec::range(2, 0, 1), ViewSpec::scalar(1, 0)],
+                outputs: vec![ViewSpec::range(3, 0, 1)],
+            },
+            OpSpec::Copy {
+                src: ViewSpec::range(3, 0, 1),
+                dst: ViewSpec::range(4, 0, 1),
+                src_index: None,
+                dst_index: None,
+                inc: true,
+            },
+        ],
+        vec![],
+    );
+    let mut p = Program::new(spec).unwrap();
+    assert_eq!(p.host_ops(), 1);
+    let mut seen_t = Vec::new();
+    p.run_steps(2, |id, io| {
+        assert_eq!(id, 7);
+        seen_t.push(io.inputs[1][0]);
+        io.outputs[0].push(2.0 * io.inputs[0][0]);
+        Ok(())
+    })
+    .unwrap();
+    assert_eq!(seen_t, vec![DT, 2.0 * DT]);
+    assert_eq!(p.base(4).unwrap(), &[6.0]);
+    let e = p.run_steps(1, |_, _| Err(SnnError::HostFailed { op: 1 }));
+    assert_eq!(e, Err(SnnError::HostFailed { op: 1 }));
+    let e = p.run_steps(1, |_, _| Ok(())).unwrap_err();
+    assert!(
+        matches!(e, SnnError::BadProgram { ref problem, .. } if problem.contains("returned 0 values"))
+    );
+}
+
+#[test]
+fn malformed_programs_are_typed_errors() {
+    // A view past the end of its base.
+    let spec = program(
+        vec![base(&[0.0; 3])],
+        vec![OpSpec::Reset {
+            dst: ViewSpec::range(2, 1, 3),
+            value: 0.0,
+        }],
+        vec![],
+    );
+    assert!(bad_problem(spec).contains("reaches element 3 of a base of 3"));
+    // A missing base.
+    let spec = program(
+        vec![],
+        vec![OpSpec::Reset {
+            dst: ViewSpec::range(9, 0, 1),
+            value: 0.0,
+        }],
+        vec![],
+    );
+    assert!(bad_problem(spec).contains("base 9 does not exist"));
+    // A DotInc whose matrix does not fit the vector.
+    let spec = program(
+        vec![base(&[0.0; 2]), ro(&[1.0; 6]), base(&[1.0; 2])],
+        vec![OpSpec::DotInc {
+            a: ViewSpec::dense(3, 0, &[2, 3]),
+            x: ViewSpec::range(4, 0, 2),
+            y: ViewSpec::range(2, 0, 2),
+        }],
+        vec![],
+    );
+    assert!(bad_problem(spec).contains("X (columns of A): expected 3 elements, got 2"));
+    // A NaN neuron parameter.
+    let mut spec = lif_program(1.0, 0.0);
+    if let OpSpec::Neurons { kind, .. } = &mut spec.ops[1] {
+        *kind = NeuronKind::Lif {
+            tau_rc: f64::NAN,
+            tau_ref: 0.002,
+            min_voltage: 0.0,
+            amplitude: 1.0,
+        };
+    }
+    assert!(bad_problem(spec).contains("tau_rc must be finite"));
+    // A write to a read-only base.
+    let spec = program(
+        vec![ro(&[1.0])],
+        vec![OpSpec::Reset {
+            dst: ViewSpec::range(2, 0, 1),
+            value: 0.0,
+        }],
+        vec![],
+    );
+    assert!(bad_problem(spec).contains("read-only base 2"));
+    // An index past the rows; a bad probe period; a bad dt.
+    let spec = program(
+        vec![base(&[1.0, 2.0]), base(&[0.0])],
+        vec![OpSpec::Copy {
+            src: ViewSpec::range(2, 0, 2),
+            dst: ViewSpec::range(3, 0, 1),
+            src_index: Some(vec![2]),
+            dst_index: None,
+            inc: false,
+        }],
+        vec![],
+    );
+    assert!(bad_problem(spec).contains("src index 2 is out of range for 2 rows"));
+    let spec = program(
+        vec![],
+        vec![],
+        vec![ProbeSpec {
+            view: ViewSpec::scalar(0, 0),
+            period: 0.0,
+        }],
+    );
+    assert!(bad_problem(spec).contains("period must be finite and > 0"));
+    let mut spec = program(vec![], vec![], vec![]);
+    spec.dt = -1.0;
+    assert!(bad_problem(spec).contains("dt must be finite and > 0"));
+}
+
+#[test]
+fn set_base_checks_the_length() {
+    let mut p = Program::new(program(vec![base(&[0.0; 2])], vec![], vec![])).unwrap();
+    p.set_base(2, &[1.0, 2.0]).unwrap();
+    assert_eq!(p.base(2).unwrap(), &[1.0, 2.0]);
+    assert!(matches!(
+        p.set_base(2, &[1.0]),
+        Err(SnnError::DimensionMismatch {
+            expected: 2,
+            got: 1,
+            ..
+        })
+    ));
+    assert!(matches!(p.base(5), Err(SnnError::UnknownId { .. })));
+    p.reset();
+    assert_eq!(p.base(2).unwrap(), &[0.0, 0.0]);
+}
