@@ -10,7 +10,7 @@ OUT ?= out
 
 ## All checks: formatting, lints, Rust tests, docs, no_std and size budgets,
 ## Python tests.
-test: lint rust-test doc nostd size py-test
+test: lint rust-test doc nostd size py-test nengo-smoke
 
 lint:
 	python3 checks/import_cycles.py
@@ -48,8 +48,34 @@ $(VENV)/.installed: tests/python/requirements.txt
 py-install: $(VENV)/.installed
 	PATH="$(abspath $(VENV))/bin:$$PATH" $(VPY) -m pip install -q --no-build-isolation --force-reinstall --no-deps ./crates/pyhexapod
 
+# -p no:nengo: Nengo's pytest plugin (installed with nengo) needs pytest < 8;
+# it is only for Nengo's own suite (make nengo-suite, own venv).
 py-test: py-install
-	$(VPY) -m pytest tests/python -q -p no:cacheprovider
+	$(VPY) -m pytest tests/python -q -p no:cacheprovider -p no:nengo
+
+## Nengo 4.1's own test suite (pytest --pyargs nengo, its plugin's
+## nengo_simulator option, tests/nengo/pytest.ini) against
+## pyhexapod.nengo.Simulator and, for the baseline, the reference simulator,
+## in their own venv (the plugin needs pytest < 8). Prints both pass counts
+## and the share of the reference's passes that ours passes too. Not part of
+## `make test`; nengo-smoke (in `make test`) runs the tests in tests/nengo/smoke.txt.
+NENGO_VENV := .venv-nengo
+NENGO_PY := $(NENGO_VENV)/bin/python
+$(NENGO_VENV)/.installed: tests/nengo/requirements.txt
+	$(PYTHON) -m venv $(NENGO_VENV)
+	$(NENGO_PY) -m pip install -q --upgrade pip
+	$(NENGO_PY) -m pip install -q -r tests/nengo/requirements.txt
+	touch $@
+
+.PHONY: nengo-install nengo-suite nengo-smoke
+nengo-install: $(NENGO_VENV)/.installed
+	PATH="$(abspath $(NENGO_VENV))/bin:$$PATH" $(NENGO_PY) -m pip install -q --no-build-isolation --force-reinstall --no-deps ./crates/pyhexapod
+
+nengo-suite: nengo-install
+	$(NENGO_PY) tests/nengo/run_suite.py --out $(OUT)/nengo-suite $(if $(NENGO_ARGS),-- $(NENGO_ARGS))
+
+nengo-smoke: nengo-install
+	$(NENGO_PY) tests/nengo/run_suite.py --smoke --out $(OUT)/nengo-smoke
 
 ## Python-to-Rust call overhead of a simulation step and vectorised env throughput.
 bench-py: py-install

@@ -12,6 +12,7 @@ mod escape;
 mod gait;
 mod geometry;
 mod maze;
+mod nengo;
 mod sim;
 mod vec_walker;
 
@@ -40,6 +41,7 @@ fn _pyhexapod(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(escape::wrap_deg, m)?)?;
     m.add_function(wrap_pyfunction!(escape::benchmark_strikes, m)?)?;
     m.add_function(wrap_pyfunction!(escape::run_kinematic_escape, m)?)?;
+    m.add_class::<nengo::PyNengoProgram>()?;
     m.add_class::<sim::PyWalker>()?;
     m.add_class::<vec_walker::PyVecWalker>()?;
     m.add("OBS_LEN", sim_rapier::observation::OBS_LEN)?;

@@ -1,7 +1,7 @@
 """Type stub of the native module (checked against it by mypy.stubtest)."""
 
 import os
-from typing import Any, Optional, Sequence, Tuple, Union, final
+from typing import Any, Callable, List, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -27,6 +27,7 @@ __all__ = [
     "LegGeometry",
     "Maze",
     "MazeError",
+    "NengoProgram",
     "OBS_LEN",
     "RobotGeometry",
     "Route",
@@ -236,6 +237,36 @@ def train(
     rewards: str = "reference",
     max_steps_per_episode: int = 100000,
 ) -> Training: ...
+
+# ---------------------------------------------------------------- nengo backend
+
+_ViewTuple = Tuple[int, int, Tuple[int, ...], Tuple[int, ...]]
+
+@final
+class NengoProgram:
+    """A compiled Nengo operator program (used by pyhexapod.nengo.Simulator)."""
+
+    def __new__(
+        cls,
+        dt: float,
+        bases: Sequence[Tuple[npt.NDArray[np.float64], bool]],
+        ops: Sequence[Tuple[Any, ...]],
+        probes: Sequence[Tuple[_ViewTuple, float]],
+        step: _ViewTuple,
+    ) -> "NengoProgram": ...
+    @property
+    def host_ops(self) -> int: ...
+    @property
+    def n_steps(self) -> float: ...
+    def run_steps(
+        self,
+        steps: int,
+        hook: Optional[Callable[[int, List[npt.NDArray[np.float64]]], Sequence[npt.NDArray[np.float64]]]] = None,
+    ) -> None: ...
+    def base(self, i: int) -> npt.NDArray[np.float64]: ...
+    def set_base(self, i: int, value: npt.NDArray[np.float64]) -> None: ...
+    def take_probe(self, p: int) -> npt.NDArray[np.float64]: ...
+    def reset(self) -> None: ...
 
 # ---------------------------------------------------------------- snn
 
