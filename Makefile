@@ -67,7 +67,7 @@ $(NENGO_VENV)/.installed: tests/nengo/requirements.txt
 	$(NENGO_PY) -m pip install -q -r tests/nengo/requirements.txt
 	touch $@
 
-.PHONY: nengo-install nengo-suite nengo-smoke
+.PHONY: nengo-install nengo-suite nengo-smoke nengo-speed
 nengo-install: $(NENGO_VENV)/.installed
 	PATH="$(abspath $(NENGO_VENV))/bin:$$PATH" $(NENGO_PY) -m pip install -q --no-build-isolation --force-reinstall --no-deps ./crates/pyhexapod
 
@@ -76,6 +76,13 @@ nengo-suite: nengo-install
 
 nengo-smoke: nengo-install
 	$(NENGO_PY) tests/nengo/run_suite.py --smoke --out $(OUT)/nengo-smoke
+
+## The escape network on nengo.Simulator and on pyhexapod.nengo.Simulator at
+## 4 x 100 and 4 x 5000 neurons: probe data equal, run-phase times and ratio
+## (docs/nengo.md). Not part of make test.
+nengo-speed: nengo-install
+	$(NENGO_PY) examples/python/escape_nengo.py --neurons 100 --repeats 3 --out $(OUT)/python
+	$(NENGO_PY) examples/python/escape_nengo.py --neurons 5000 --repeats 1
 
 ## Python-to-Rust call overhead of a simulation step and vectorised env throughput.
 bench-py: py-install

@@ -36,12 +36,16 @@ def results(xml_path):
     return out
 
 
-def run(targets, xml_path, reference, extra):
+def command(targets, xml_path, reference, extra):
     cmd = [sys.executable, "-m", "pytest", *targets, "-c", str(HERE / "pytest.ini"),
            "-p", "no:cacheprovider", "-q", "-rfE", "--junitxml", str(xml_path)]
     if reference:
         cmd += ["-o", "nengo_simulator=nengo.simulator.Simulator", "-o", "nengo_test_unsupported="]
-    cmd += extra
+    return cmd + extra
+
+
+def run(targets, xml_path, reference, extra):
+    cmd = command(targets, xml_path, reference, extra)
     print("+", " ".join(cmd), flush=True)
     return subprocess.run(cmd, cwd=HERE).returncode
 
@@ -69,8 +73,17 @@ def main():
         rc = run(targets, args.out / "smoke.xml", False, args.extra)
         print("pyhexapod smoke:", counts(results(args.out / "smoke.xml")))
         return rc
-    run(["--pyargs", "nengo"], args.out / "pyhexapod.xml", False, args.extra)
-    run(["--pyargs", "nengo"], args.out / "reference.xml", True, args.extra)
+    # Both suites at once (one process each, so two cores are used), their
+    # output in log files beside the reports.
+    procs = []
+    for name, reference in (("pyhexapod", False), ("reference", True)):
+        cmd = command(["--pyargs", "nengo"], args.out / f"{name}.xml", reference, args.extra)
+        log = open(args.out / f"{name}.log", "w")
+        print("+", " ".join(cmd), ">", log.name, flush=True)
+        procs.append((subprocess.Popen(cmd, cwd=HERE, stdout=log, stderr=subprocess.STDOUT), log))
+    for proc, log in procs:
+        proc.wait()
+        log.close()
     ours, ref = results(args.out / "pyhexapod.xml"), results(args.out / "reference.xml")
     ref_pass = {k for k, v in ref.items() if v == "passed"}
     both = {k for k in ref_pass if ours.get(k) == "passed"}

@@ -34,6 +34,7 @@ try:
     from nengo.builder.processes import SimProcess
     from nengo.exceptions import BuildError, SimulationError, SimulatorClosed
     from nengo.utils.functions import function_name
+    from nengo.utils.progress import NoProgressBar, Progress, ProgressTracker
 except ImportError as e:  # pragma: no cover - exercised without nengo only
     raise ImportError(
         "pyhexapod.nengo needs Nengo 4.1: pip install 'pyhexapod[nengo]'"
@@ -130,8 +131,7 @@ def _index(sl, sig):
 class Simulator(nengo.Simulator):
     """``nengo.Simulator`` with the operators executed in Rust (``snn::program``).
 
-    Same parameters and attributes as ``nengo.Simulator``. ``progress_bar``
-    is accepted but no progress is shown while running. ``native_ops`` and
+    Same parameters and attributes as ``nengo.Simulator``. ``native_ops`` and
     ``host_ops`` count the operators of each kind (``host_op_types`` names
     the ones that run in Python).
     """
@@ -334,7 +334,12 @@ class Simulator(nengo.Simulator):
                 self._program.take_probe(p)
 
     def run_steps(self, steps, progress_bar=None):
-        """Run ``steps`` steps (all in Rust; host ops call back into Python)."""
+        """Run ``steps`` steps (in Rust; host ops call back into Python).
+
+        With a progress bar shown, Rust runs the steps in blocks of about
+        1 % of the run and the bar advances between blocks; without one
+        (``progress_bar=False``), in one block.
+        """
         if self.closed:
             raise SimulatorClosed("Simulator cannot run because it is closed.")
         steps = int(steps)
@@ -342,6 +347,25 @@ class Simulator(nengo.Simulator):
             raise nengo.exceptions.ValidationError(
                 f"Must be non-negative (got {steps})", attr="steps"
             )
+        if progress_bar is None:
+            progress_bar = self.progress_bar
+        with ProgressTracker(progress_bar, Progress("Simulating", "Simulation", steps)) as pt:
+            shown = not isinstance(pt.progress_bar, NoProgressBar)
+            block = max(1, steps // 100) if shown else steps
+            done = 0
+            while done < steps:
+                n = min(block, steps - done)
+                self._run(n)
+                done += n
+                pt.total_progress.step(n)
+
+    def step(self):
+        """Advance by one step (``dt`` seconds)."""
+        if self.closed:
+            raise SimulatorClosed("Simulator cannot run because it is closed.")
+        self._run(1)
+
+    def _run(self, steps):
         self._push()
         old_err = np.seterr(invalid="raise", divide="ignore")
         try:
@@ -353,10 +377,6 @@ class Simulator(nengo.Simulator):
             self._pull()
             self._collect()
             self._probe_step_time()
-
-    def step(self):
-        """Advance by one step (``dt`` seconds)."""
-        self.run_steps(1)
 
     def _collect(self):
         for p, probe in enumerate(self.model.probes):

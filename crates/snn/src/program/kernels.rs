@@ -279,11 +279,24 @@ fn lif(
     r: &mut [f64],
 ) {
     let spike = amplitude / dt;
+    // expm1(-delta / tau_rc) for the two common deltas, computed once per
+    // step: the whole step (dt, a neuron out of its refractory period) and
+    // none (still refractory, expm1(-0) = -0). The same calls with the same
+    // arguments, so the same bits as calling it per neuron.
+    let whole = (-dt / tau_rc).exp_m1();
+    let none = (-0.0f64 / tau_rc).exp_m1();
     for i in 0..j.len() {
         let ref_t = r[i] - dt;
         // clip(dt - refractory_time, 0, dt)
         let delta = (dt - ref_t).clamp(0.0, dt);
-        let mut volt = v[i] - (j[i] - v[i]) * (-delta / tau_rc).exp_m1();
+        let e = if delta == dt {
+            whole
+        } else if delta == 0.0 {
+            none
+        } else {
+            (-delta / tau_rc).exp_m1()
+        };
+        let mut volt = v[i] - (j[i] - v[i]) * e;
         let spiked = volt > 1.0;
         out[i] = if spiked { spike } else { 0.0 };
         let mut ref_new = ref_t;

@@ -547,7 +547,7 @@ fn index_rows(view: View, index: &[i64], ctx: &str, which: &str) -> Result<View,
             format!("{which} is a scalar and cannot take an index array"),
         )
     })?;
-    let row_len = if rows == 0 { 0 } else { view.len() / rows };
+    let row_len = view.len().checked_div(rows).unwrap_or(0);
     let all = view.indices();
     let mut ix = Vec::with_capacity(index.len() * row_len);
     for &i in index {
@@ -623,10 +623,11 @@ impl Program {
             probes: probe_specs,
             step,
         } = spec;
-        if !(dt.is_finite() && dt > 0.0) {
+        // Nengo builds models with dt = 0 (time stays 0), so 0 is allowed.
+        if !(dt.is_finite() && dt >= 0.0) {
             return Err(bad(
                 "program",
-                format!("dt must be finite and > 0, got {dt}"),
+                format!("dt must be finite and >= 0, got {dt}"),
             ));
         }
         for (i, b) in bases.iter().enumerate() {
@@ -742,7 +743,7 @@ impl Program {
                     } else {
                         let n = *a.shape.last().unwrap_or(&1);
                         same_len(ctx, "X (columns of A)", n, x.len())?;
-                        let rows = if n == 0 { 0 } else { a.len() / n };
+                        let rows = a.len().checked_div(n).unwrap_or(0);
                         same_len(ctx, "Y (rows of A)", rows, y.len())?;
                         Some(n)
                     };

@@ -581,7 +581,14 @@ fn malformed_programs_are_typed_errors() {
     assert!(bad_problem(spec).contains("period must be finite and > 0"));
     let mut spec = program(vec![], vec![], vec![]);
     spec.dt = -1.0;
-    assert!(bad_problem(spec).contains("dt must be finite and > 0"));
+    assert!(bad_problem(spec).contains("dt must be finite and >= 0"));
+    let mut spec = program(vec![], vec![], vec![]);
+    spec.dt = f64::NAN;
+    assert!(bad_problem(spec).contains("dt must be finite and >= 0"));
+    // Nengo's own test_signal_init_values builds a Model with dt = 0.
+    let mut spec = program(vec![], vec![], vec![]);
+    spec.dt = 0.0;
+    assert!(Program::new(spec).is_ok());
 }
 
 #[test]
