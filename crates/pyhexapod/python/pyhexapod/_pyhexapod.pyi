@@ -254,6 +254,15 @@ class NengoProgram:
         probes: Sequence[Tuple[_ViewTuple, float]],
         step: _ViewTuple,
     ) -> "NengoProgram": ...
+    def set_pyfunc(
+        self,
+        id: int,
+        f: Callable[..., Any],
+        t: bool,
+        x: bool,
+        out: bool,
+        finish: Callable[[int, Any], npt.NDArray[np.float64]],
+    ) -> None: ...
     @property
     def host_ops(self) -> int: ...
     @property
