@@ -146,6 +146,28 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
+    /// Neutral points on a ring `radius_m` out, leg `i` at yaw
+    /// `i * 60 deg + yaw0_rad`, 0.09 m below the body.
+    fn ring(radius_m: f32, yaw0_rad: f32) -> [[f32; 3]; LEG_COUNT] {
+        core::array::from_fn(|i| {
+            let yaw = (i as f32) * core::f32::consts::PI / 3.0 + yaw0_rad;
+            [radius_m * yaw.cos(), radius_m * yaw.sin(), -0.09]
+        })
+    }
+
+    /// A leg in stance (or not) with its foot at `foot_m`, held `held_s`.
+    fn leg_at(stance: bool, foot_m: [f32; 3], held_s: f32) -> LegState {
+        LegState {
+            stance,
+            swing_u: 0.0,
+            swing_start_m: [0.0; 3],
+            foot_m,
+            held_s,
+            disabled: false,
+            stowed: false,
+        }
+    }
+
     /// Distance a foot at `p` moves along the unit direction `u` before it
     /// reaches the circle of radius `r` (0 if it is already on or outside),
     /// by bisection: independent of the closed form in `reserve_limited`.
@@ -221,18 +243,14 @@ mod tests {
         ) {
             let cfg = EngineConfig::default();
             let mut neutral = [[0.0f32; 3]; LEG_COUNT];
-            let mut legs = [LegState {
-                stance: true, swing_u: 0.0, swing_start_m: [0.0; 3], foot_m: [0.0; 3],
-                held_s: 0.0, disabled: false, stowed: false,
-            }; LEG_COUNT];
+            let mut legs = [leg_at(true, [0.0; 3], 0.0); LEG_COUNT];
             let (mut phases, mut rates) = ([0.0f32; LEG_COUNT], [1.0f32; LEG_COUNT]);
             for (i, &(stance, frac, angle, phase, held, rate, reach)) in legs_in.iter().enumerate() {
                 let yaw = (i as f32) * core::f32::consts::PI / 3.0 + 0.5;
                 neutral[i] = [reach * yaw.cos(), reach * yaw.sin(), -0.09];
                 let rho = frac * cfg.max_stride_m;
-                legs[i].stance = stance;
-                legs[i].foot_m = [neutral[i][0] + rho * angle.cos(), neutral[i][1] + rho * angle.sin(), -0.09];
-                legs[i].held_s = if held { 0.1 } else { 0.0 };
+                let foot = [neutral[i][0] + rho * angle.cos(), neutral[i][1] + rho * angle.sin(), -0.09];
+                legs[i] = leg_at(stance, foot, if held { 0.1 } else { 0.0 });
                 phases[i] = phase;
                 rates[i] = rate;
             }
@@ -264,23 +282,11 @@ mod tests {
     #[test]
     fn a_foot_the_command_barely_moves_does_not_limit_it() {
         let cfg = EngineConfig::default();
-        let mut neutral = [[0.0f32; 3]; LEG_COUNT];
-        for (i, n) in neutral.iter_mut().enumerate() {
-            let yaw = (i as f32) * core::f32::consts::PI / 3.0 + 0.5;
-            *n = [0.15 * yaw.cos(), 0.15 * yaw.sin(), -0.09];
-        }
-        let mut legs = [LegState {
-            stance: false,
-            swing_u: 0.5,
-            swing_start_m: [0.0; 3],
-            foot_m: [0.0; 3],
-            held_s: 0.0,
-            disabled: false,
-            stowed: false,
-        }; LEG_COUNT];
-        legs[0].stance = true;
-        legs[0].held_s = 0.1;
-        legs[0].foot_m = [neutral[0][0] + 1.2 * cfg.max_stride_m, neutral[0][1], -0.09];
+        let neutral = ring(0.15, 0.5);
+        let mut legs = [leg_at(false, [0.0; 3], 0.0); LEG_COUNT];
+        // Held, 1.2 disc radii out.
+        let foot = [neutral[0][0] + 1.2 * cfg.max_stride_m, neutral[0][1], -0.09];
+        legs[0] = leg_at(true, foot, 0.1);
         let w = 0.5f32;
         let pivot = [neutral[0][0] + 5e-7, neutral[0][1]];
         let command = BodyCommand {
@@ -291,29 +297,24 @@ mod tests {
         let gv = command.ground_velocity_at(neutral[0]);
         let speed = gv[0].hypot(gv[1]);
         assert!(speed > 1e-7 && speed < 1e-6, "{speed}");
-        let out = reserve_limited(
-            &cfg,
-            &neutral,
-            &legs,
-            &[0.5; LEG_COUNT],
-            &[1.0; LEG_COUNT],
-            &command,
-        );
-        assert_eq!(out, command);
+        let limited = |c: &BodyCommand| {
+            reserve_limited(
+                &cfg,
+                &neutral,
+                &legs,
+                &[0.5; LEG_COUNT],
+                &[1.0; LEG_COUNT],
+                c,
+            )
+        };
+        assert_eq!(limited(&command), command);
         // The same foot with the pivot 10 cm away (0.05 m/s under it) stops the body.
         let far = BodyCommand {
             vx_m_s: w * pivot[1],
             vy_m_s: -w * (pivot[0] + 0.1),
             yaw_rate_rad_s: w,
         };
-        let out = reserve_limited(
-            &cfg,
-            &neutral,
-            &legs,
-            &[0.5; LEG_COUNT],
-            &[1.0; LEG_COUNT],
-            &far,
-        );
+        let out = limited(&far);
         assert_eq!(out.yaw_rate_rad_s, 0.0);
     }
 
@@ -381,22 +382,11 @@ mod tests {
         lifted: [bool; LEG_COUNT],
         ground_dx_m: f32,
     ) -> (BodyCommand, [[f32; 2]; LEG_COUNT]) {
-        let mut neutral = [[0.0f32; 3]; LEG_COUNT];
-        let mut legs = [LegState {
-            stance: true,
-            swing_u: 0.0,
-            swing_start_m: [0.0; 3],
-            foot_m: [0.0; 3],
-            held_s: 0.1,
-            disabled: false,
-            stowed: false,
-        }; LEG_COUNT];
-        for i in 0..LEG_COUNT {
-            let yaw = (i as f32) * core::f32::consts::PI / 3.0;
-            neutral[i] = [0.15 * yaw.cos(), 0.15 * yaw.sin(), -0.09];
-            legs[i].stance = stance[i];
-            legs[i].foot_m = [neutral[i][0] + 0.05, neutral[i][1], -0.09];
-        }
+        let neutral = ring(0.15, 0.0);
+        let legs: [LegState; LEG_COUNT] = core::array::from_fn(|i| {
+            let n = neutral[i];
+            leg_at(stance[i], [n[0] + 0.05, n[1], -0.09], 0.1)
+        });
         let mut velocity = BodyCommand {
             vx_m_s: 0.1,
             vy_m_s: 0.02,

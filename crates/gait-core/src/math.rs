@@ -308,7 +308,7 @@ mod tests {
         }
     }
 
-    /// `atan` is `atan2(x, 1)`: within 2e-6 of std, odd, and π/2 at infinity.
+    /// `atan` within 2e-6 of std on [-50, 50], and π/2 at infinity.
     #[test]
     fn atan_within_2e_6_of_std() {
         for x in grid(-50.0, 50.0, 20_000) {

@@ -107,21 +107,17 @@ mod tests {
             }
         };
         let n = pts.len();
-        let mut inside = false;
-        for i in 0..n {
-            for j in 0..n {
-                for k in 0..n {
+        let inside = (0..n).any(|i| {
+            (0..n).any(|j| {
+                (0..n).any(|k| {
                     let (a, b, d) = (pts[i], pts[j], pts[k]);
-                    if cross(a, b, d) > 0.0
+                    cross(a, b, d) > 0.0
                         && cross(a, b, c) > 0.0
                         && cross(b, d, c) > 0.0
                         && cross(d, a, c) > 0.0
-                    {
-                        inside = true;
-                    }
-                }
-            }
-        }
+                })
+            })
+        });
         let mut best = f64::INFINITY;
         for i in 0..n {
             for j in 0..n {

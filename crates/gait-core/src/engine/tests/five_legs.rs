@@ -252,10 +252,10 @@ fn disabling_at_random_moments_never_ends_in_a_wrong_pattern() {
 
 /// With the left middle leg disabled, the neutral points of the left front
 /// and hind legs turn towards the gap (front counter-clockwise, its foot
-/// backward; hind clockwise, its foot forward; `five_leg_turn_rad` each) at one `five_leg_turn_rad`
-/// per `transition_cycles` cycles of the last tick's frequency: the same
-/// step `turn * f * dt / cycles` every tick until they are there; the right
-/// side does not turn.
+/// backward; hind clockwise, its foot forward; `five_leg_turn_rad` each) at
+/// one `five_leg_turn_rad` per `transition_cycles` cycles of the last tick's
+/// frequency: the same step `turn * f * dt / cycles` every tick until they
+/// are there; the right side does not turn.
 #[test]
 fn the_five_leg_turn_ramps_at_one_turn_per_transition() {
     let cfg = EngineConfig {
@@ -273,7 +273,7 @@ fn the_five_leg_turn_ramps_at_one_turn_per_transition() {
         let f = e.output.frequency_hz;
         let before = e.state.turn_rad;
         e.tick(SETTLE_DT_S, &WALK).unwrap();
-        let step = turn * f * SETTLE_DT_S / 2.0;
+        let step = turn * f * SETTLE_DT_S / cfg.transition_cycles;
         let now = e.state.turn_rad;
         let want_lf = before[lf] + step.min(turn - before[lf]);
         let want_lh = before[lh] - step.min(before[lh] + turn);
@@ -295,7 +295,10 @@ fn the_five_leg_turn_ramps_at_one_turn_per_transition() {
         assert!(ticks < 5_000, "the turn never arrives");
     }
     // There in two cycles (to one tick).
-    assert!((cycles - 2.0).abs() < 0.05, "{cycles} cycles");
+    assert!(
+        (cycles - cfg.transition_cycles).abs() < 0.05,
+        "{cycles} cycles"
+    );
 }
 
 /// The path to the stow point is checked along its way, not only at its
