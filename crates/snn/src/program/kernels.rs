@@ -1,10 +1,42 @@
 //! The per-step maths of each native operator, as Nengo 4.1 computes it.
 //!
-//! Every kernel gathers its operands into the op's own buffers, computes, and
-//! scatters the results: views of one base may overlap without aliasing
-//! trouble, and the order of reads and writes is Nengo's.
+//! An op whose views are contiguous, with each written view in a base of its
+//! own (`inplace`, decided when the program is compiled; Nengo's optimizer
+//! makes most ops so), computes on the memory directly: the written bases are
+//! taken out of the memory (an O(1) swap) while the others are read. Any
+//! other op gathers its operands into its own buffers, computes, and scatters
+//! the results, so views of one base may overlap without aliasing trouble.
+//! Both paths do the same arithmetic in the same order.
 
-use super::{FilterKind, HostIo, NeuronKind, Op, WriteMode};
+use super::{FilterKind, HostIo, Layout, NeuronKind, Op, View, WriteMode};
+
+/// The elements of a contiguous view.
+fn span(v: &View) -> std::ops::Range<usize> {
+    match &v.layout {
+        Layout::Range { start, len } => *start..*start + *len,
+        // In-place ops have contiguous views only (`in_place`).
+        Layout::Index(_) => 0..0,
+    }
+}
+
+fn read<'a>(mem: &'a [Vec<f64>], v: &View) -> &'a [f64] {
+    &mem[v.base][span(v)]
+}
+
+/// Runs `f` with the bases `outs` taken out of `mem`: `f` reads the other
+/// bases from the memory and writes the taken ones; they go back after.
+fn with_taken<const N: usize, R>(
+    mem: &mut [Vec<f64>],
+    outs: [usize; N],
+    f: impl FnOnce(&[Vec<f64>], &mut [Vec<f64>; N]) -> R,
+) -> R {
+    let mut taken = outs.map(|b| std::mem::take(&mut mem[b]));
+    let r = f(mem, &mut taken);
+    for (b, v) in outs.into_iter().zip(taken) {
+        mem[b] = v;
+    }
+    r
+}
 use crate::error::SnnError;
 
 pub(super) fn run<H>(
@@ -20,11 +52,13 @@ where
 {
     match op {
         Op::TimeUpdate { step, time } => {
-            let mut s = Vec::with_capacity(1);
-            step.gather(mem, &mut s);
-            let next = s[0] + 1.0;
-            step.scatter(mem, &[next]);
-            time.scatter(mem, &[next * dt]);
+            let at = |v: &View| match &v.layout {
+                Layout::Range { start, .. } => *start,
+                Layout::Index(ix) => ix[0],
+            };
+            let next = mem[step.base][at(step)] + 1.0;
+            mem[step.base][at(step)] = next;
+            mem[time.base][at(time)] = next * dt;
         }
         Op::Reset { dst, value } => match &dst.layout {
             super::Layout::Range { start, len } => {
@@ -41,7 +75,24 @@ where
             src,
             dst,
             inc,
+            inplace: true,
+            ..
+        } => with_taken(mem, [dst.base], |mem, [d]| {
+            let s = read(mem, src);
+            let d = &mut d[span(dst)];
+            match (s.len() == 1 && d.len() != 1, *inc) {
+                (true, false) => d.fill(s[0]),
+                (true, true) => d.iter_mut().for_each(|d| *d += s[0]),
+                (false, false) => d.copy_from_slice(s),
+                (false, true) => d.iter_mut().zip(s).for_each(|(d, s)| *d += *s),
+            }
+        }),
+        Op::Copy {
+            src,
+            dst,
+            inc,
             scratch,
+            ..
         } => {
             src.gather(mem, scratch);
             if scratch.len() == 1 && dst.len() != 1 {
@@ -74,63 +125,54 @@ where
             y2,
             a2,
             x2,
+            inplace: true,
+            ..
+        } => with_taken(mem, [y.base], |mem, [yv]| {
+            let yb = &mut yv[span(y)];
+            elementwise(read(mem, a), *a2, read(mem, x), *x2, yb, *y2);
+        }),
+        Op::ElementwiseInc {
+            a,
+            x,
+            y,
+            y2,
+            a2,
+            x2,
             buf,
+            ..
         } => {
             let [ab, xb, yb] = buf;
             a.gather(mem, ab);
             x.gather(mem, xb);
             y.gather(mem, yb);
-            let at = |s: [usize; 2], i: usize, j: usize| {
-                let ii = if s[0] == 1 { 0 } else { i };
-                let jj = if s[1] == 1 { 0 } else { j };
-                ii * s[1] + jj
-            };
-            for i in 0..y2[0] {
-                for j in 0..y2[1] {
-                    yb[i * y2[1] + j] += ab[at(*a2, i, j)] * xb[at(*x2, i, j)];
-                }
-            }
+            elementwise(ab, *a2, xb, *x2, yb, *y2);
             y.scatter(mem, yb);
         }
-        Op::DotInc { a, x, y, cols, buf } => {
+        Op::DotInc {
+            a,
+            x,
+            y,
+            cols,
+            inplace: true,
+            ..
+        } => with_taken(mem, [y.base], |mem, [yv]| {
+            dot_inc(read(mem, a), read(mem, x), &mut yv[span(y)], *cols);
+        }),
+        Op::DotInc {
+            a, x, y, cols, buf, ..
+        } => {
             let [ab, xb, yb] = buf;
             x.gather(mem, xb);
             y.gather(mem, yb);
             // A is read in place when it is contiguous (the usual, large case).
             let a_slice: &[f64] = match &a.layout {
-                super::Layout::Range { start, len } => &mem[a.base][*start..*start + *len],
-                super::Layout::Index(_) => {
+                Layout::Range { start, len } => &mem[a.base][*start..*start + *len],
+                Layout::Index(_) => {
                     a.gather(mem, ab);
                     &ab[..]
                 }
             };
-            match cols {
-                Some(n) => {
-                    let n = *n;
-                    if n > 0 {
-                        for (yi, row) in yb.iter_mut().zip(a_slice.chunks_exact(n)) {
-                            let mut acc = 0.0;
-                            for (aij, xj) in row.iter().zip(xb.iter()) {
-                                acc += aij * xj;
-                            }
-                            *yi += acc;
-                        }
-                    }
-                }
-                None => {
-                    if a_slice.len() == 1 {
-                        let s = a_slice[0];
-                        for (yi, xi) in yb.iter_mut().zip(xb.iter()) {
-                            *yi += s * xi;
-                        }
-                    } else {
-                        let s = xb[0];
-                        for (yi, ai) in yb.iter_mut().zip(a_slice) {
-                            *yi += ai * s;
-                        }
-                    }
-                }
-            }
+            dot_inc(a_slice, xb, yb, *cols);
             y.scatter(mem, yb);
         }
         Op::Neurons {
@@ -139,16 +181,53 @@ where
             output,
             voltage,
             refractory,
+            inplace: true,
+            scratch,
+            ..
+        } => {
+            if has_nan(read(mem, j)) {
+                return Err(nan_current(k, step_no));
+            }
+            let (kind, j, out) = (*kind, &*j, &*output);
+            match (voltage, refractory) {
+                (Some(vv), Some(rv)) => {
+                    with_taken(mem, [out.base, vv.base, rv.base], |mem, [o, v, r]| {
+                        let (v, r) = (&mut v[span(vv)], &mut r[span(rv)]);
+                        neurons(kind, dt, read(mem, j), &mut o[span(out)], v, r, scratch)
+                    })
+                }
+                (Some(vv), None) => with_taken(mem, [out.base, vv.base], |mem, [o, v]| {
+                    let v = &mut v[span(vv)];
+                    neurons(
+                        kind,
+                        dt,
+                        read(mem, j),
+                        &mut o[span(out)],
+                        v,
+                        &mut [],
+                        scratch,
+                    )
+                }),
+                _ => with_taken(mem, [out.base], |mem, [o]| {
+                    let o = &mut o[span(out)];
+                    neurons(kind, dt, read(mem, j), o, &mut [], &mut [], scratch)
+                }),
+            }
+        }
+        Op::Neurons {
+            kind,
+            j,
+            output,
+            voltage,
+            refractory,
             buf,
+            scratch,
+            ..
         } => {
             let [jb, ob, vb, rb] = buf;
             j.gather(mem, jb);
-            if jb.iter().any(|v| v.is_nan()) {
-                return Err(SnnError::NonFiniteState {
-                    what: "neuron input current",
-                    op: k,
-                    step: step_no,
-                });
+            if has_nan(jb) {
+                return Err(nan_current(k, step_no));
             }
             ob.clear();
             ob.resize(jb.len(), 0.0);
@@ -158,27 +237,7 @@ where
             if let Some(r) = refractory {
                 r.gather(mem, rb);
             }
-            match *kind {
-                NeuronKind::Lif {
-                    tau_rc,
-                    tau_ref,
-                    min_voltage,
-                    amplitude,
-                } => lif(dt, tau_rc, tau_ref, min_voltage, amplitude, jb, ob, vb, rb),
-                NeuronKind::LifRate {
-                    tau_rc,
-                    tau_ref,
-                    amplitude,
-                } => lif_rate(tau_rc, tau_ref, amplitude, jb, ob),
-                NeuronKind::RectifiedLinear { amplitude } => {
-                    for (o, &jv) in ob.iter_mut().zip(jb.iter()) {
-                        *o = amplitude * jv.max(0.0);
-                    }
-                }
-                NeuronKind::SpikingRectifiedLinear { amplitude } => {
-                    spiking_relu(dt, amplitude, jb, ob, vb)
-                }
-            }
+            neurons(*kind, dt, jb, ob, vb, rb, scratch);
             output.scatter(mem, ob);
             if let Some(v) = voltage {
                 v.scatter(mem, vb);
@@ -193,7 +252,42 @@ where
             state,
             filter,
             mode,
+            inplace: true,
+            ..
+        } => {
+            let write = |o: &mut f64, y: f64| match mode {
+                WriteMode::Set | WriteMode::Update => *o = y,
+                WriteMode::Inc => *o += y,
+            };
+            match *filter {
+                FilterKind::OneX { a, b } => {
+                    with_taken(mem, [output.base, state.base], |mem, [o, x]| {
+                        let u = read(mem, input);
+                        let o = &mut o[span(output)];
+                        for ((o, x), u) in o.iter_mut().zip(&mut x[span(state)]).zip(u) {
+                            *x = a * *x + b * u;
+                            write(o, *x);
+                        }
+                    })
+                }
+                FilterKind::NoX { d } => with_taken(mem, [output.base], |mem, [o]| {
+                    let u = read(mem, input);
+                    for (o, u) in o[span(output)].iter_mut().zip(u) {
+                        write(o, d * u);
+                    }
+                }),
+                // `in_place` admits the two kinds above only.
+                FilterKind::NoD { .. } | FilterKind::General { .. } => {}
+            }
+        }
+        Op::LinearFilter {
+            input,
+            output,
+            state,
+            filter,
+            mode,
             buf,
+            ..
         } => {
             let [ub, xb, yb, tb] = buf;
             input.gather(mem, ub);
@@ -265,54 +359,184 @@ where
     Ok(())
 }
 
-/// Nengo's `LIF.step` on one population.
-#[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
-fn lif(
+/// Any NaN (a fold with no early exit, so it vectorises).
+fn has_nan(x: &[f64]) -> bool {
+    x.iter().fold(false, |any, v| any | v.is_nan())
+}
+
+fn nan_current(op: usize, step: u64) -> SnnError {
+    SnnError::NonFiniteState {
+        what: "neuron input current",
+        op,
+        step,
+    }
+}
+
+/// One step of a population; `v` and `r` are empty for models without them.
+fn neurons(
+    kind: NeuronKind,
     dt: f64,
-    tau_rc: f64,
-    tau_ref: f64,
-    min_voltage: f64,
-    amplitude: f64,
     j: &[f64],
     out: &mut [f64],
     v: &mut [f64],
     r: &mut [f64],
+    scratch: &mut Scratch,
 ) {
-    let spike = amplitude / dt;
-    // expm1(-delta / tau_rc) for the two common deltas, computed once per
-    // step: the whole step (dt, a neuron out of its refractory period) and
-    // none (still refractory, expm1(-0) = -0). The same calls with the same
-    // arguments, so the same bits as calling it per neuron.
-    let whole = (-dt / tau_rc).exp_m1();
-    let none = (-0.0f64 / tau_rc).exp_m1();
-    for i in 0..j.len() {
-        let ref_t = r[i] - dt;
-        // clip(dt - refractory_time, 0, dt)
-        let delta = (dt - ref_t).clamp(0.0, dt);
-        let e = if delta == dt {
-            whole
-        } else if delta == 0.0 {
-            none
-        } else {
-            (-delta / tau_rc).exp_m1()
-        };
-        let mut volt = v[i] - (j[i] - v[i]) * e;
-        let spiked = volt > 1.0;
-        out[i] = if spiked { spike } else { 0.0 };
-        let mut ref_new = ref_t;
-        if spiked {
-            let t_spike = dt + tau_rc * (-(volt - 1.0) / (j[i] - 1.0)).ln_1p();
-            ref_new = tau_ref + t_spike;
+    match kind {
+        NeuronKind::Lif {
+            tau_rc,
+            tau_ref,
+            min_voltage,
+            amplitude,
+        } => {
+            let p = LifParams {
+                dt,
+                whole: (-dt / tau_rc).exp_m1(),
+                none: (-0.0f64 / tau_rc).exp_m1(),
+                tau_rc,
+                tau_ref,
+                min_voltage,
+                amplitude,
+            };
+            lif(&p, j, out, v, r, scratch)
         }
-        if volt < min_voltage {
-            volt = min_voltage;
+        NeuronKind::LifRate {
+            tau_rc,
+            tau_ref,
+            amplitude,
+        } => lif_rate(tau_rc, tau_ref, amplitude, j, out),
+        NeuronKind::RectifiedLinear { amplitude } => {
+            for (o, &jv) in out.iter_mut().zip(j) {
+                *o = amplitude * jv.max(0.0);
+            }
         }
-        if spiked {
-            volt = 0.0;
-        }
-        v[i] = volt;
-        r[i] = ref_new;
+        NeuronKind::SpikingRectifiedLinear { amplitude } => spiking_relu(dt, amplitude, j, out, v),
     }
+}
+
+struct LifParams {
+    dt: f64,
+    /// `expm1(-dt / tau_rc)`, a whole step.
+    whole: f64,
+    /// `expm1(-0 / tau_rc)`, no step (still refractory).
+    none: f64,
+    tau_rc: f64,
+    tau_ref: f64,
+    min_voltage: f64,
+    amplitude: f64,
+}
+
+/// Nengo's `LIF.step` for neuron `i`, every case (the reference form):
+///
+/// ```text
+/// refractory_time -= dt
+/// delta_t = clip(dt - refractory_time, 0, dt)
+/// voltage -= (J - voltage) * expm1(-delta_t / tau_rc)
+/// spiked = voltage > 1; output = spiked * amplitude / dt
+/// t_spike = dt + tau_rc * log1p(-(voltage - 1) / (J - 1))   (spiked only)
+/// voltage[voltage < min_voltage] = min_voltage; voltage[spiked] = 0
+/// refractory_time[spiked] = tau_ref + t_spike
+/// ```
+#[inline]
+fn lif_one(p: &LifParams, j: f64, out: &mut f64, v: &mut f64, r: &mut f64) {
+    let dt = p.dt;
+    let ref_t = *r - dt;
+    let delta = (dt - ref_t).clamp(0.0, dt);
+    // expm1 of the two common arguments is computed once a step (the same
+    // call on the same argument, so the same bits).
+    let e = if delta == dt {
+        p.whole
+    } else if delta == 0.0 {
+        p.none
+    } else {
+        (-delta / p.tau_rc).exp_m1()
+    };
+    let mut volt = *v - (j - *v) * e;
+    let spiked = volt > 1.0;
+    *out = if spiked { p.amplitude / dt } else { 0.0 };
+    let mut ref_new = ref_t;
+    if spiked {
+        let t_spike = dt + p.tau_rc * (-(volt - 1.0) / (j - 1.0)).ln_1p();
+        ref_new = p.tau_ref + t_spike;
+    }
+    if volt < p.min_voltage {
+        volt = p.min_voltage;
+    }
+    if spiked {
+        volt = 0.0;
+    }
+    *v = volt;
+    *r = ref_new;
+}
+
+/// Nengo's `LIF.step` on one population, with the result of [`lif_one`]
+/// on every neuron.
+///
+/// Most neurons take a whole step (`delta_t = dt`) or none (still
+/// refractory, `delta_t = 0`) and do not spike: for them `expm1` has one of
+/// two arguments, computed once, and the first pass updates them with no
+/// branch (it vectorises). It marks the others (a spike, or a refractory
+/// period that ends within the step); the second pass runs [`lif_one`] on
+/// those from their state before the step (kept in `scratch`).
+fn lif(
+    p: &LifParams,
+    j: &[f64],
+    out: &mut [f64],
+    v: &mut [f64],
+    r: &mut [f64],
+    scratch: &mut Scratch,
+) {
+    let dt = p.dt;
+    let n = j.len();
+    let (out, v, r) = (&mut out[..n], &mut v[..n], &mut r[..n]);
+    let (whole, none) = (p.whole, p.none);
+    let Scratch { v0, r0, marked } = scratch;
+    v0.clear();
+    v0.extend_from_slice(v);
+    r0.clear();
+    r0.extend_from_slice(r);
+    // Whole words of eight marks (the tail stays 0).
+    marked.resize(n.div_ceil(8) * 8, 0);
+    for i in 0..n {
+        let ref_t = r0[i] - dt;
+        let left = dt - ref_t;
+        // clip(left, 0, dt) is dt or 0 unless the period ends within the step.
+        let is_whole = left >= dt;
+        let e = if is_whole { whole } else { none };
+        let volt = v0[i] - (j[i] - v0[i]) * e;
+        marked[i] = u8::from(!(is_whole || left <= 0.0) || volt > 1.0);
+        v[i] = if volt < p.min_voltage {
+            p.min_voltage
+        } else {
+            volt
+        };
+        r[i] = ref_t;
+        out[i] = 0.0;
+    }
+    for (w, bytes) in marked.chunks_exact(8).enumerate() {
+        let mut word = u64::from_le_bytes([
+            bytes[0], bytes[1], bytes[2], bytes[3], bytes[4], bytes[5], bytes[6], bytes[7],
+        ]);
+        while word != 0 {
+            let i = w * 8 + (word.trailing_zeros() / 8) as usize;
+            word &= word - 1;
+            let (mut vi, mut ri) = (v0[i], r0[i]);
+            lif_one(p, j[i], &mut out[i], &mut vi, &mut ri);
+            v[i] = vi;
+            r[i] = ri;
+        }
+    }
+}
+
+/// Buffers [`lif`] reuses from step to step.
+#[derive(Debug, Clone, Default)]
+pub(super) struct Scratch {
+    /// Voltages before the step.
+    v0: Vec<f64>,
+    /// Refractory times before the step.
+    r0: Vec<f64>,
+    /// 1 for a neuron of the second pass.
+    marked: Vec<u8>,
 }
 
 /// Nengo's `LIFRate.step`.
@@ -366,4 +590,75 @@ fn output_of(c: &[f64], x: &[f64], n: usize, y: &mut Vec<f64>) {
         }
         y.push(acc);
     }
+}
+
+/// `y += a * x` with Nengo's broadcasting on 2-D shapes (each axis of `a`
+/// and `x` is 1 or that of `y`).
+fn elementwise(
+    a: &[f64],
+    a2: [usize; 2],
+    x: &[f64],
+    x2: [usize; 2],
+    y: &mut [f64],
+    y2: [usize; 2],
+) {
+    let at = |s: [usize; 2], i: usize, j: usize| {
+        let ii = if s[0] == 1 { 0 } else { i };
+        let jj = if s[1] == 1 { 0 } else { j };
+        ii * s[1] + jj
+    };
+    for i in 0..y2[0] {
+        for j in 0..y2[1] {
+            y[i * y2[1] + j] += a[at(a2, i, j)] * x[at(x2, i, j)];
+        }
+    }
+}
+
+/// `y += dot(a, x)`: `a` a matrix of `cols` columns, or (`None`) one side a scalar.
+fn dot_inc(a: &[f64], x: &[f64], y: &mut [f64], cols: Option<usize>) {
+    match cols {
+        Some(1) => {
+            let s = x[0];
+            for (yi, ai) in y.iter_mut().zip(a) {
+                *yi += *ai * s;
+            }
+        }
+        Some(n) if n > 0 => {
+            for (yi, row) in y.iter_mut().zip(a.chunks_exact(n)) {
+                *yi += dot(row, x);
+            }
+        }
+        Some(_) => {}
+        None => {
+            if a.len() == 1 {
+                let s = a[0];
+                for (yi, xi) in y.iter_mut().zip(x) {
+                    *yi += s * xi;
+                }
+            } else {
+                let s = x[0];
+                for (yi, ai) in y.iter_mut().zip(a) {
+                    *yi += ai * s;
+                }
+            }
+        }
+    }
+}
+
+/// A dot product in four interleaved partial sums (the compiler keeps them
+/// in registers; one running sum would wait on every add).
+fn dot(a: &[f64], x: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let (ac, ar) = a.split_at(a.len() - a.len() % 4);
+    let (xc, xr) = x[..a.len()].split_at(ac.len());
+    for (a4, x4) in ac.chunks_exact(4).zip(xc.chunks_exact(4)) {
+        for k in 0..4 {
+            acc[k] += a4[k] * x4[k];
+        }
+    }
+    let mut tail = 0.0;
+    for (a, x) in ar.iter().zip(xr) {
+        tail += a * x;
+    }
+    (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
 }

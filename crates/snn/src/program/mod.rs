@@ -415,6 +415,8 @@ enum Op {
         src: View,
         dst: View,
         inc: bool,
+        /// Both views contiguous and in different bases: copied in place.
+        inplace: bool,
         /// The gathered source.
         scratch: Vec<f64>,
     },
@@ -426,6 +428,7 @@ enum Op {
         y2: [usize; 2],
         a2: [usize; 2],
         x2: [usize; 2],
+        inplace: bool,
         buf: [Vec<f64>; 3],
     },
     DotInc {
@@ -434,6 +437,7 @@ enum Op {
         y: View,
         /// `Some(n)`: a is a `rows x n` matrix; `None`: one side is a scalar.
         cols: Option<usize>,
+        inplace: bool,
         buf: [Vec<f64>; 3],
     },
     Neurons {
@@ -442,7 +446,9 @@ enum Op {
         output: View,
         voltage: Option<View>,
         refractory: Option<View>,
+        inplace: bool,
         buf: [Vec<f64>; 4],
+        scratch: kernels::Scratch,
     },
     LinearFilter {
         input: View,
@@ -450,6 +456,7 @@ enum Op {
         state: View,
         filter: FilterKind,
         mode: WriteMode,
+        inplace: bool,
         buf: [Vec<f64>; 4],
     },
     Host {
@@ -568,6 +575,19 @@ fn index_rows(view: View, index: &[i64], ctx: &str, which: &str) -> Result<View,
         layout: Layout::from_indices(ix),
         shape,
     })
+}
+
+/// Whether an op can compute on its views in place: every view one
+/// contiguous range, each written view in a base of its own that no other
+/// view of the op reads (the kernel then takes the written bases out of the
+/// memory while it reads the others).
+fn in_place(reads: &[&View], writes: &[&View]) -> bool {
+    let contiguous = |v: &&View| matches!(v.layout, Layout::Range { .. });
+    reads.iter().chain(writes).all(contiguous)
+        && writes.iter().enumerate().all(|(k, w)| {
+            writes[k + 1..].iter().all(|o| o.base != w.base)
+                && reads.iter().all(|r| r.base != w.base)
+        })
 }
 
 fn writable(bases: &[BaseSpec], v: &View, ctx: &str, which: &str) -> Result<(), SnnError> {
@@ -699,6 +719,7 @@ impl Program {
                         ));
                     }
                     Op::Copy {
+                        inplace: in_place(&[&src], &[&dst]),
                         src,
                         dst,
                         inc: *inc,
@@ -724,6 +745,7 @@ impl Program {
                         }
                     }
                     Op::ElementwiseInc {
+                        inplace: in_place(&[&a, &x], &[&y]),
                         a,
                         x,
                         y,
@@ -748,6 +770,7 @@ impl Program {
                         Some(n)
                     };
                     Op::DotInc {
+                        inplace: in_place(&[&a, &x], &[&y]),
                         a,
                         x,
                         y,
@@ -829,13 +852,19 @@ impl Program {
                     };
                     let voltage = state(voltage, needs_v, "voltage")?;
                     let refractory = state(refractory, needs_r, "refractory_time")?;
+                    let writes: Vec<&View> = [Some(&output), voltage.as_ref(), refractory.as_ref()]
+                        .into_iter()
+                        .flatten()
+                        .collect();
                     Op::Neurons {
+                        inplace: in_place(&[&j], &writes),
                         kind: *kind,
                         j,
                         output,
                         voltage,
                         refractory,
                         buf: Default::default(),
+                        scratch: Default::default(),
                     }
                 }
                 OpSpec::LinearFilter {
@@ -883,7 +912,14 @@ impl Program {
                     {
                         return Err(bad(ctx, "a stateful filter kind needs at least one state"));
                     }
+                    let stateful = if nx > 0 {
+                        vec![&output, &state]
+                    } else {
+                        vec![&output]
+                    };
                     Op::LinearFilter {
+                        inplace: matches!(filter, FilterKind::NoX { .. } | FilterKind::OneX { .. })
+                            && in_place(&[&input], &stateful),
                         input,
                         output,
                         state,
@@ -1052,6 +1088,13 @@ impl Program {
     where
         H: FnMut(usize, &mut HostIo) -> Result<(), SnnError>,
     {
+        // Room for every sample of this run up front (a probe that records
+        // each step otherwise grows its buffer by copies). Only a hint: a
+        // run too long to reserve for grows as it goes.
+        for ((view, period), data) in self.probes.iter().zip(&mut self.probe_data) {
+            let samples = ((steps as f64 / period).ceil() as usize).saturating_add(1);
+            let _ = data.try_reserve(samples.saturating_mul(view.len()));
+        }
         for _ in 0..steps {
             self.step_once(&mut host)?;
         }
@@ -1069,7 +1112,8 @@ impl Program {
         }
         let n = self.n_steps();
         for ((view, period), data) in self.probes.iter().zip(&mut self.probe_data) {
-            if n % *period < 1.0 {
+            // A period of one step samples every step (and skips the fmod).
+            if *period == 1.0 || n % *period < 1.0 {
                 let b = &self.mem[view.base];
                 match &view.layout {
                     Layout::Range { start, len } => {

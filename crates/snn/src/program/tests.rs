@@ -608,3 +608,332 @@ fn set_base_checks_the_length() {
     p.reset();
     assert_eq!(p.base(2).unwrap(), &[0.0, 0.0]);
 }
+
+/// Nengo 4.1's `LIF.step` (nengo/neurons.py) for one neuron, written out
+/// with no shortcut: `expm1` and `log1p` on every neuron that needs them.
+fn nengo_lif(j: f64, v: &mut f64, r: &mut f64, min_voltage: f64) -> f64 {
+    let (tau_rc, tau_ref) = (0.02, 0.002);
+    *r -= DT;
+    let delta = (DT - *r).clamp(0.0, DT);
+    *v -= (j - *v) * (-delta / tau_rc).exp_m1();
+    let spiked = *v > 1.0;
+    if spiked {
+        let t_spike = DT + tau_rc * (-(*v - 1.0) / (j - 1.0)).ln_1p();
+        *r = tau_ref + t_spike;
+    }
+    if *v < min_voltage {
+        *v = min_voltage;
+    }
+    if spiked {
+        *v = 0.0;
+    }
+    if spiked { 1.0 / DT } else { 0.0 }
+}
+
+/// A LIF population of `n` neurons with currents spread over silent,
+/// slow and fast firing (and a min_voltage below 0, so the floor acts).
+fn lif_population(n: usize, min_voltage: f64) -> (ProgramSpec, Vec<f64>) {
+    let j: Vec<f64> = (0..n)
+        .map(|i| -1.0 + 8.0 * ((i as f64 * 0.618_033_988_75) % 1.0))
+        .collect();
+    let spec = program(
+        vec![
+            base(&j),
+            base(&vec![0.0; n]),
+            base(&vec![0.0; n]),
+            base(&vec![0.0; n]),
+        ],
+        vec![OpSpec::Neurons {
+            kind: NeuronKind::Lif {
+                tau_rc: 0.02,
+                tau_ref: 0.002,
+                min_voltage,
+                amplitude: 1.0,
+            },
+            j: ViewSpec::range(2, 0, n),
+            output: ViewSpec::range(3, 0, n),
+            voltage: Some(ViewSpec::range(4, 0, n)),
+            refractory: Some(ViewSpec::range(5, 0, n)),
+        }],
+        vec![ProbeSpec {
+            view: ViewSpec::range(3, 0, n),
+            period: 1.0,
+        }],
+    );
+    (spec, j)
+}
+
+#[test]
+fn lif_population_matches_nengos_step_bit_for_bit() {
+    // 203 neurons: not a multiple of 8, so the last word of marks is partial.
+    let (n, steps, min_v) = (203, 300, -0.5);
+    let (spec, j) = lif_population(n, min_v);
+    let p = run(spec, steps);
+    let (mut v, mut r) = (vec![0.0; n], vec![0.0; n]);
+    let mut spikes = Vec::new();
+    for _ in 0..steps {
+        for i in 0..n {
+            spikes.push(nengo_lif(j[i], &mut v[i], &mut r[i], min_v));
+        }
+    }
+    let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(p.base(4).unwrap()), bits(&v), "voltage");
+    assert_eq!(bits(p.base(5).unwrap()), bits(&r), "refractory_time");
+    assert_eq!(bits(p.probe_data(0).unwrap()), bits(&spikes), "spikes");
+    // The run has every case: spikes, refractory periods ending within a
+    // step, and neurons held at the floor.
+    assert!(spikes.iter().filter(|&&s| s > 0.0).count() > 1000);
+    assert!(v.iter().any(|&x| x == min_v));
+}
+
+/// The same program with every base after step and time packed into one
+/// base: each op then reads and writes one base, so it runs through the
+/// gather / scatter path instead of in place.
+fn packed(spec: &ProgramSpec) -> ProgramSpec {
+    let mut offsets = vec![0usize; spec.bases.len()];
+    let mut init = Vec::new();
+    for (i, b) in spec.bases.iter().enumerate().skip(2) {
+        offsets[i] = init.len();
+        init.extend_from_slice(&b.init);
+    }
+    let mv = |v: &ViewSpec| {
+        if v.base < 2 {
+            v.clone()
+        } else {
+            ViewSpec {
+                base: 2,
+                offset: v.offset + offsets[v.base],
+                ..v.clone()
+            }
+        }
+    };
+    let ops = spec
+        .ops
+        .iter()
+        .map(|op| match op {
+            OpSpec::TimeUpdate { .. } | OpSpec::Host { .. } => op.clone(),
+            OpSpec::Reset { dst, value } => OpSpec::Reset {
+                dst: mv(dst),
+                value: *value,
+            },
+            OpSpec::Copy {
+                src,
+                dst,
+                src_index,
+                dst_index,
+                inc,
+            } => OpSpec::Copy {
+                src: mv(src),
+                dst: mv(dst),
+                src_index: src_index.clone(),
+                dst_index: dst_index.clone(),
+                inc: *inc,
+            },
+            OpSpec::ElementwiseInc { a, x, y } => OpSpec::ElementwiseInc {
+                a: mv(a),
+                x: mv(x),
+                y: mv(y),
+            },
+            OpSpec::DotInc { a, x, y } => OpSpec::DotInc {
+                a: mv(a),
+                x: mv(x),
+                y: mv(y),
+            },
+            OpSpec::Neurons {
+                kind,
+                j,
+                output,
+                voltage,
+                refractory,
+            } => OpSpec::Neurons {
+                kind: *kind,
+                j: mv(j),
+                output: mv(output),
+                voltage: voltage.as_ref().map(mv),
+                refractory: refractory.as_ref().map(mv),
+            },
+            OpSpec::LinearFilter {
+                input,
+                output,
+                state,
+                filter,
+                mode,
+            } => OpSpec::LinearFilter {
+                input: mv(input),
+                output: mv(output),
+                state: mv(state),
+                filter: filter.clone(),
+                mode: *mode,
+            },
+        })
+        .collect();
+    ProgramSpec {
+        dt: spec.dt,
+        bases: vec![spec.bases[0].clone(), spec.bases[1].clone(), base(&init)],
+        ops,
+        probes: spec
+            .probes
+            .iter()
+            .map(|p| ProbeSpec {
+                view: mv(&p.view),
+                period: p.period,
+            })
+            .collect(),
+        step: spec.step.clone(),
+    }
+}
+
+/// Runs `spec` in place and packed, and checks both give the same bits.
+fn same_in_place_and_gathered(spec: ProgramSpec, steps: u64) {
+    let gathered = run(packed(&spec), steps);
+    let direct = run(spec.clone(), steps);
+    let mut flat = Vec::new();
+    for i in 2..spec.bases.len() {
+        flat.extend_from_slice(direct.base(i).unwrap());
+    }
+    let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(gathered.base(2).unwrap()), bits(&flat), "memory");
+    for p in 0..spec.probes.len() {
+        assert_eq!(
+            bits(gathered.probe_data(p).unwrap()),
+            bits(direct.probe_data(p).unwrap()),
+            "probe {p}"
+        );
+    }
+}
+
+#[test]
+fn in_place_and_gathered_ops_agree() {
+    // Neurons: a LIF population with every case, and the stateless and
+    // spiking rectified-linear models.
+    same_in_place_and_gathered(lif_population(203, -0.5).0, 300);
+    let relus = |kind: NeuronKind, with_v: bool| {
+        program(
+            vec![base(&[2.0, -0.5, 700.0]), base(&[0.0; 3]), base(&[0.25; 3])],
+            vec![OpSpec::Neurons {
+                kind,
+                j: ViewSpec::range(2, 0, 3),
+                output: ViewSpec::range(3, 0, 3),
+                voltage: with_v.then(|| ViewSpec::range(4, 0, 3)),
+                refractory: None,
+            }],
+            vec![ProbeSpec {
+                view: ViewSpec::range(3, 0, 3),
+                period: 1.0,
+            }],
+        )
+    };
+    same_in_place_and_gathered(
+        relus(NeuronKind::RectifiedLinear { amplitude: 0.5 }, false),
+        3,
+    );
+    same_in_place_and_gathered(
+        relus(NeuronKind::SpikingRectifiedLinear { amplitude: 1.0 }, true),
+        5,
+    );
+    // Filters in every mode, with a growing input (the Copy before them).
+    for mode in [WriteMode::Set, WriteMode::Inc, WriteMode::Update] {
+        for (filter, nx) in [
+            (FilterKind::OneX { a: 0.8, b: 0.2 }, 1),
+            (FilterKind::NoX { d: 3.0 }, 0),
+        ] {
+            let mut spec = filter_program(filter, nx, &[0.5], 1.0, mode);
+            spec.bases.push(base(&[0.125]));
+            spec.ops.insert(
+                1,
+                OpSpec::Copy {
+                    src: ViewSpec::range(5, 0, 1),
+                    dst: ViewSpec::range(2, 0, 1),
+                    src_index: None,
+                    dst_index: None,
+                    inc: true,
+                },
+            );
+            same_in_place_and_gathered(spec, 4);
+        }
+    }
+    // DotInc (matrix, one column, scalar times vector), ElementwiseInc with
+    // broadcasting, Copy set, increment and broadcast of one element.
+    let m: Vec<f64> = (0..35).map(|k| (k as f64 * 0.37).sin()).collect();
+    let spec = program(
+        vec![
+            base(&m),                                       // 2: A, 5 x 7
+            base(&[0.5, -1.0, 2.0, 0.25, 3.0, -0.75, 1.5]), // 3: x
+            base(&[0.0; 5]),                                // 4: y
+            base(&[2.0]),                                   // 5: scalar
+            base(&[0.0; 7]),                                // 6: copy target
+            base(&[0.0; 10]),                               // 7: elementwise y (2 x 5)
+        ],
+        vec![
+            OpSpec::DotInc {
+                a: ViewSpec::dense(2, 0, &[5, 7]),
+                x: ViewSpec::range(3, 0, 7),
+                y: ViewSpec::range(4, 0, 5),
+            },
+            OpSpec::DotInc {
+                a: ViewSpec::dense(2, 0, &[5, 1]),
+                x: ViewSpec::range(5, 0, 1),
+                y: ViewSpec::range(4, 0, 5),
+            },
+            OpSpec::DotInc {
+                a: ViewSpec::scalar(5, 0),
+                x: ViewSpec::range(3, 0, 7),
+                y: ViewSpec::range(6, 0, 7),
+            },
+            OpSpec::Copy {
+                src: ViewSpec::range(3, 0, 7),
+                dst: ViewSpec::range(6, 0, 7),
+                src_index: None,
+                dst_index: None,
+                inc: true,
+            },
+            OpSpec::Copy {
+                src: ViewSpec::range(5, 0, 1),
+                dst: ViewSpec::range(6, 2, 3),
+                src_index: None,
+                dst_index: None,
+                inc: false,
+            },
+            OpSpec::Copy {
+                src: ViewSpec::range(5, 0, 1),
+                dst: ViewSpec::range(6, 1, 2),
+                src_index: None,
+                dst_index: None,
+                inc: true,
+            },
+            OpSpec::ElementwiseInc {
+                a: ViewSpec::dense(4, 0, &[1, 5]),
+                x: ViewSpec::dense(3, 0, &[2, 1]),
+                y: ViewSpec::dense(7, 0, &[2, 5]),
+            },
+        ],
+        vec![ProbeSpec {
+            view: ViewSpec::range(4, 0, 5),
+            period: 1.0,
+        }],
+    );
+    same_in_place_and_gathered(spec.clone(), 3);
+    // And the values. y gains A x + 2 A[0, 0..5] (the first five elements
+    // of A as a 5 x 1 matrix) a step; the copy target gains 2 x + x, then
+    // [2..5] is set to 2 and [1..3] gains 2.
+    let p = run(spec, 3);
+    let x = [0.5, -1.0, 2.0, 0.25, 3.0, -0.75, 1.5];
+    let y: Vec<f64> = (0..5)
+        .map(|r| 3.0 * ((0..7).map(|c| m[r * 7 + c] * x[c]).sum::<f64>() + 2.0 * m[r]))
+        .collect();
+    for (got, want) in p.base(4).unwrap().iter().zip(&y) {
+        assert!((got - want).abs() < 1e-12, "y {got} vs {want}");
+    }
+    assert_eq!(
+        p.base(6).unwrap(),
+        &[
+            9.0 * x[0],
+            9.0 * x[1] + 6.0,
+            4.0,
+            2.0,
+            2.0,
+            9.0 * x[5],
+            9.0 * x[6]
+        ]
+    );
+}
