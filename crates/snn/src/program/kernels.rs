@@ -38,6 +38,7 @@ fn with_taken<const N: usize, R>(
     r
 }
 use crate::error::SnnError;
+use wide::f64x4;
 
 pub(super) fn run<H>(
     op: &mut Op,
@@ -393,6 +394,7 @@ fn neurons(
                 dt,
                 whole: (-dt / tau_rc).exp_m1(),
                 none: (-0.0f64 / tau_rc).exp_m1(),
+                small: dt / tau_rc <= SMALL,
                 tau_rc,
                 tau_ref,
                 min_voltage,
@@ -420,6 +422,8 @@ struct LifParams {
     whole: f64,
     /// `expm1(-0 / tau_rc)`, no step (still refractory).
     none: f64,
+    /// `dt / tau_rc <= SMALL`: the second pass uses [`lif_marked4`].
+    small: bool,
     tau_rc: f64,
     tau_ref: f64,
     min_voltage: f64,
@@ -490,13 +494,21 @@ fn lif(
     let n = j.len();
     let (out, v, r) = (&mut out[..n], &mut v[..n], &mut r[..n]);
     let (whole, none) = (p.whole, p.none);
-    let Scratch { v0, r0, marked } = scratch;
+    let Scratch {
+        v0,
+        r0,
+        marked,
+        idx,
+    } = scratch;
     v0.clear();
     v0.extend_from_slice(v);
     r0.clear();
     r0.extend_from_slice(r);
     // Whole words of eight marks (the tail stays 0).
     marked.resize(n.div_ceil(8) * 8, 0);
+    // Slices of one length, so the loop has no bounds checks and vectorises.
+    let (v0, r0, min_v) = (&v0[..n], &r0[..n], p.min_voltage);
+    let marks = &mut marked[..n];
     for i in 0..n {
         let ref_t = r0[i] - dt;
         let left = dt - ref_t;
@@ -504,28 +516,169 @@ fn lif(
         let is_whole = left >= dt;
         let e = if is_whole { whole } else { none };
         let volt = v0[i] - (j[i] - v0[i]) * e;
-        marked[i] = u8::from(!(is_whole || left <= 0.0) || volt > 1.0);
-        v[i] = if volt < p.min_voltage {
-            p.min_voltage
-        } else {
-            volt
-        };
+        marks[i] = u8::from(!(is_whole || left <= 0.0) || volt > 1.0);
+        v[i] = if volt < min_v { min_v } else { volt };
         r[i] = ref_t;
         out[i] = 0.0;
     }
+    // The marked neurons' indices, eight marks at a time: a word with no
+    // mark is skipped, the others compacted with no branch per neuron (each
+    // index is written, the count moves past the marked ones).
+    idx.clear();
+    idx.resize(n + 8, 0);
+    let mut m = 0;
     for (w, bytes) in marked.chunks_exact(8).enumerate() {
-        let mut word = u64::from_le_bytes([
+        let word = u64::from_le_bytes([
             bytes[0], bytes[1], bytes[2], bytes[3], bytes[4], bytes[5], bytes[6], bytes[7],
         ]);
-        while word != 0 {
-            let i = w * 8 + (word.trailing_zeros() / 8) as usize;
-            word &= word - 1;
+        if word != 0 {
+            for (k, &mark) in bytes.iter().enumerate() {
+                idx[m] = w * 8 + k;
+                m += usize::from(mark);
+            }
+        }
+    }
+    let idx = &idx[..m];
+    if p.small {
+        // Gathered four at a time and stepped in the lanes of an f64x4 with
+        // no branch (four independent chains instead of one at a time).
+        for quad in idx.chunks(4) {
+            let (mut jq, mut vq, mut rq) = ([0.0; 4], [0.0; 4], [0.0; 4]);
+            for (k, &i) in quad.iter().enumerate() {
+                (jq[k], vq[k], rq[k]) = (j[i], v0[i], r0[i]);
+            }
+            let (o, vn, rn, libm) =
+                lif_marked4(p, f64x4::from(jq), f64x4::from(vq), f64x4::from(rq));
+            let (o, vn, rn) = (o.to_array(), vn.to_array(), rn.to_array());
+            for (k, &i) in quad.iter().enumerate() {
+                if libm & (1 << k) != 0 {
+                    let (mut vi, mut ri) = (v0[i], r0[i]);
+                    lif_one(p, j[i], &mut out[i], &mut vi, &mut ri);
+                    v[i] = vi;
+                    r[i] = ri;
+                } else {
+                    (out[i], v[i], r[i]) = (o[k], vn[k], rn[k]);
+                }
+            }
+        }
+    } else {
+        for &i in idx {
             let (mut vi, mut ri) = (v0[i], r0[i]);
             lif_one(p, j[i], &mut out[i], &mut vi, &mut ri);
             v[i] = vi;
             r[i] = ri;
         }
     }
+}
+
+/// [`lif_one`] for four neurons of the second pass when `dt / tau_rc <=`
+/// [`SMALL`]: `expm1` and `log1p` then have arguments of at most `SMALL`
+/// (the end of a refractory period: `|x| = delta_t / tau_rc`; a spike: the
+/// overshoot `(v - 1) / (J - 1)` is at most `1 - exp(-dt / tau_rc)` when the
+/// voltage before the step is at most 1), where [`expm1_small`] and
+/// [`log1p_small`] take the place of libm's. A spike with a larger argument
+/// (a voltage set above 1 from outside) takes libm's `log1p`. No branch
+/// that the data decides often.
+#[inline]
+fn lif_marked4(p: &LifParams, j: f64x4, v0: f64x4, r0: f64x4) -> (f64x4, f64x4, f64x4, u32) {
+    let (zero, one) = (f64x4::ZERO, f64x4::ONE);
+    let dt = f64x4::splat(p.dt);
+    let tau_rc = f64x4::splat(p.tau_rc);
+    let ref_t = r0 - dt;
+    let left = dt - ref_t;
+    // clip(left, 0, dt)
+    let delta = left
+        .simd_lt(zero)
+        .select(zero, left.simd_gt(dt).select(dt, left));
+    let partial = expm1_small(-delta / tau_rc);
+    let e = delta.simd_eq(dt).select(
+        f64x4::splat(p.whole),
+        delta.simd_eq(zero).select(f64x4::splat(p.none), partial),
+    );
+    let volt = v0 - (j - v0) * e;
+    let spiked = volt.simd_gt(one);
+    let z = -(volt - one) / (j - one);
+    let t_spike = dt + tau_rc * log1p_small(z);
+    let r = spiked.select(f64x4::splat(p.tau_ref) + t_spike, ref_t);
+    let min_v = f64x4::splat(p.min_voltage);
+    let floored = volt.simd_lt(min_v).select(min_v, volt);
+    let v = spiked.select(zero, floored);
+    let out = spiked.select(f64x4::splat(p.amplitude / p.dt), zero);
+    // A spike whose log1p argument is out of range goes to lif_one.
+    let libm = spiked & !z.abs().simd_le(f64x4::splat(SMALL));
+    (out, v, r, libm.to_bitmask())
+}
+
+/// The bound on `|x|` of [`expm1_small`] and [`log1p_small`].
+pub(super) const SMALL: f64 = 1.0 / 16.0;
+
+/// `expm1(x)` for `|x| <= SMALL`, per lane: `x + x^2 (1/2! + x/3! + ... +
+/// x^8/10!)`. The first left-out term is below `2.3e-20 |x|`; the result is
+/// within one ulp of libm's (tested on the whole interval).
+#[inline]
+pub(super) fn expm1_small(x: f64x4) -> f64x4 {
+    const C: [f64; 9] = [
+        1.0 / 2.0,
+        1.0 / 6.0,
+        1.0 / 24.0,
+        1.0 / 120.0,
+        1.0 / 720.0,
+        1.0 / 5040.0,
+        1.0 / 40320.0,
+        1.0 / 362880.0,
+        1.0 / 3628800.0,
+    ];
+    x + (x * x) * estrin9(&C, x)
+}
+
+/// `log1p(z)` for `|z| <= SMALL`, per lane: `z + z^2 (-1/2 + z/3 - ... -
+/// z^12/14)`. The first left-out term is below `1.2e-18 |z|`; the result is
+/// within one ulp of libm's (tested on the whole interval).
+#[inline]
+pub(super) fn log1p_small(z: f64x4) -> f64x4 {
+    const C: [f64; 13] = [
+        -1.0 / 2.0,
+        1.0 / 3.0,
+        -1.0 / 4.0,
+        1.0 / 5.0,
+        -1.0 / 6.0,
+        1.0 / 7.0,
+        -1.0 / 8.0,
+        1.0 / 9.0,
+        -1.0 / 10.0,
+        1.0 / 11.0,
+        -1.0 / 12.0,
+        1.0 / 13.0,
+        -1.0 / 14.0,
+    ];
+    z + (z * z) * estrin13(&C, z)
+}
+
+/// `sum c[k] x^k` for 9 coefficients by Estrin's scheme: pairs
+/// `c[k] + c[k+1] x`, then pairs of those with `x^2`, then with `x^4` and
+/// `x^8`: a chain of depth 4 instead of Horner's 8 (the terms fall by
+/// `|x| <= SMALL` each, so the order of the sums does not reach the
+/// result's last bit).
+#[inline(always)]
+fn estrin9(c: &[f64; 9], x: f64x4) -> f64x4 {
+    let k = |i: usize| f64x4::splat(c[i]);
+    let pair = |i: usize| k(i) + k(i + 1) * x;
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    let low = (pair(0) + pair(2) * x2) + (pair(4) + pair(6) * x2) * x4;
+    low + k(8) * (x4 * x4)
+}
+
+/// [`estrin9`] for 13 coefficients (depth 4 instead of 12).
+#[inline(always)]
+fn estrin13(c: &[f64; 13], x: f64x4) -> f64x4 {
+    let k = |i: usize| f64x4::splat(c[i]);
+    let pair = |i: usize| k(i) + k(i + 1) * x;
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    let low = (pair(0) + pair(2) * x2) + (pair(4) + pair(6) * x2) * x4;
+    let high = (pair(8) + pair(10) * x2) + k(12) * x4;
+    low + high * (x4 * x4)
 }
 
 /// Buffers [`lif`] reuses from step to step.
@@ -537,6 +690,8 @@ pub(super) struct Scratch {
     r0: Vec<f64>,
     /// 1 for a neuron of the second pass.
     marked: Vec<u8>,
+    /// The neurons of the second pass.
+    idx: Vec<usize>,
 }
 
 /// Nengo's `LIFRate.step`.

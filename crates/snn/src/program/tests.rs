@@ -611,8 +611,8 @@ fn set_base_checks_the_length() {
 
 /// Nengo 4.1's `LIF.step` (nengo/neurons.py) for one neuron, written out
 /// with no shortcut: `expm1` and `log1p` on every neuron that needs them.
-fn nengo_lif(j: f64, v: &mut f64, r: &mut f64, min_voltage: f64) -> f64 {
-    let (tau_rc, tau_ref) = (0.02, 0.002);
+fn nengo_lif(j: f64, v: &mut f64, r: &mut f64, min_voltage: f64, tau_rc: f64) -> f64 {
+    let tau_ref = 0.002;
     *r -= DT;
     let delta = (DT - *r).clamp(0.0, DT);
     *v -= (j - *v) * (-delta / tau_rc).exp_m1();
@@ -632,7 +632,7 @@ fn nengo_lif(j: f64, v: &mut f64, r: &mut f64, min_voltage: f64) -> f64 {
 
 /// A LIF population of `n` neurons with currents spread over silent,
 /// slow and fast firing (and a min_voltage below 0, so the floor acts).
-fn lif_population(n: usize, min_voltage: f64) -> (ProgramSpec, Vec<f64>) {
+fn lif_population(n: usize, min_voltage: f64, tau_rc: f64) -> (ProgramSpec, Vec<f64>) {
     let j: Vec<f64> = (0..n)
         .map(|i| -1.0 + 8.0 * ((i as f64 * 0.618_033_988_75) % 1.0))
         .collect();
@@ -645,7 +645,7 @@ fn lif_population(n: usize, min_voltage: f64) -> (ProgramSpec, Vec<f64>) {
         ],
         vec![OpSpec::Neurons {
             kind: NeuronKind::Lif {
-                tau_rc: 0.02,
+                tau_rc,
                 tau_ref: 0.002,
                 min_voltage,
                 amplitude: 1.0,
@@ -663,27 +663,57 @@ fn lif_population(n: usize, min_voltage: f64) -> (ProgramSpec, Vec<f64>) {
     (spec, j)
 }
 
-#[test]
-fn lif_population_matches_nengos_step_bit_for_bit() {
-    // 203 neurons: not a multiple of 8, so the last word of marks is partial.
+/// Runs a 203-neuron population (not a multiple of 8, so the last word
+/// of marks is partial) for 300 steps, and Nengo's step beside it.
+fn lif_population_and_nengo(tau_rc: f64) -> (Program, [Vec<f64>; 3]) {
     let (n, steps, min_v) = (203, 300, -0.5);
-    let (spec, j) = lif_population(n, min_v);
+    let (spec, j) = lif_population(n, min_v, tau_rc);
     let p = run(spec, steps);
     let (mut v, mut r) = (vec![0.0; n], vec![0.0; n]);
     let mut spikes = Vec::new();
     for _ in 0..steps {
         for i in 0..n {
-            spikes.push(nengo_lif(j[i], &mut v[i], &mut r[i], min_v));
+            spikes.push(nengo_lif(j[i], &mut v[i], &mut r[i], min_v, tau_rc));
         }
     }
+    // The run has every case: spikes, refractory periods ending within a
+    // step, and neurons held at the floor.
+    assert!(spikes.iter().filter(|&&s| s > 0.0).count() > 1000);
+    assert!(v.contains(&min_v));
+    (p, [v, r, spikes])
+}
+
+#[test]
+fn lif_population_matches_nengos_step_bit_for_bit() {
+    // dt / tau_rc = 0.1 > SMALL: the second pass calls libm as Nengo does.
+    let (p, [v, r, spikes]) = lif_population_and_nengo(0.01);
     let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(p.base(4).unwrap()), bits(&v), "voltage");
     assert_eq!(bits(p.base(5).unwrap()), bits(&r), "refractory_time");
     assert_eq!(bits(p.probe_data(0).unwrap()), bits(&spikes), "spikes");
-    // The run has every case: spikes, refractory periods ending within a
-    // step, and neurons held at the floor.
-    assert!(spikes.iter().filter(|&&s| s > 0.0).count() > 1000);
-    assert!(v.iter().any(|&x| x == min_v));
+}
+
+#[test]
+fn lif_population_with_small_argument_functions_keeps_nengos_spikes() {
+    // Nengo's default tau_rc = 0.02: dt / tau_rc = 0.05 <= SMALL, so spikes
+    // and ends of refractory periods take expm1_small / log1p_small. The
+    // spikes are Nengo's; voltages and refractory times within a few ulps.
+    let (p, [v, r, spikes]) = lif_population_and_nengo(0.02);
+    assert_eq!(p.probe_data(0).unwrap(), &spikes[..], "spikes");
+    for (name, got, want) in [
+        ("voltage", p.base(4).unwrap(), &v),
+        ("refractory", p.base(5).unwrap(), &r),
+    ] {
+        let worst = got
+            .iter()
+            .zip(want)
+            .map(|(a, b)| ulps(*a, *b))
+            .max()
+            .unwrap_or(0);
+        assert!(worst <= 8, "{name}: {worst} ulps");
+    }
+    // Not the same bits everywhere: the small-argument path did run.
+    assert_ne!(p.base(5).unwrap(), &r[..]);
 }
 
 /// The same program with every base after step and time packed into one
@@ -806,7 +836,8 @@ fn same_in_place_and_gathered(spec: ProgramSpec, steps: u64) {
 fn in_place_and_gathered_ops_agree() {
     // Neurons: a LIF population with every case, and the stateless and
     // spiking rectified-linear models.
-    same_in_place_and_gathered(lif_population(203, -0.5).0, 300);
+    same_in_place_and_gathered(lif_population(203, -0.5, 0.02).0, 300);
+    same_in_place_and_gathered(lif_population(203, -0.5, 0.01).0, 300);
     let relus = |kind: NeuronKind, with_v: bool| {
         program(
             vec![base(&[2.0, -0.5, 700.0]), base(&[0.0; 3]), base(&[0.25; 3])],
@@ -936,4 +967,54 @@ fn in_place_and_gathered_ops_agree() {
             9.0 * x[6]
         ]
     );
+}
+
+/// Distance in ulps between two finite f64 of the same sign.
+fn ulps(a: f64, b: f64) -> u64 {
+    (a.to_bits() as i64).abs_diff(b.to_bits() as i64)
+}
+
+/// Arguments over [-SMALL, SMALL]: evenly spaced, and log-spaced near 0
+/// on both sides.
+fn small_arguments() -> Vec<f64> {
+    let n = 400_000;
+    let mut xs: Vec<f64> = (0..=n)
+        .map(|k| kernels::SMALL * (2.0 * k as f64 / n as f64 - 1.0))
+        .collect();
+    for k in 0..2000 {
+        let x = 10f64.powf(-300.0 + 298.8 * k as f64 / 2000.0);
+        xs.extend([x, -x]);
+    }
+    xs
+}
+
+#[test]
+fn small_argument_expm1_and_log1p_are_within_one_ulp_of_libm() {
+    let (mut worst_e, mut worst_l, mut exact) = (0, 0, 0usize);
+    let xs = small_arguments();
+    for quad in xs.chunks_exact(4) {
+        let x4 = wide::f64x4::from([quad[0], quad[1], quad[2], quad[3]]);
+        let e = kernels::expm1_small(x4).to_array();
+        let l = kernels::log1p_small(x4).to_array();
+        for (k, &x) in quad.iter().enumerate() {
+            worst_e = worst_e.max(ulps(e[k], x.exp_m1()));
+            worst_l = worst_l.max(ulps(l[k], x.ln_1p()));
+            exact += usize::from(e[k] == x.exp_m1() && l[k] == x.ln_1p());
+        }
+    }
+    assert!(
+        worst_e <= 1 && worst_l <= 1,
+        "expm1 {worst_e} ulp, log1p {worst_l} ulp"
+    );
+    // Mostly the same bits.
+    assert!(
+        exact as f64 > 0.9 * xs.len() as f64,
+        "{exact} of {}",
+        xs.len()
+    );
+    // Zero maps to zero (of either sign: the sign of a zero result is not
+    // used, a zero argument takes the precomputed `none`).
+    let zeros = wide::f64x4::from([0.0, -0.0, 0.0, -0.0]);
+    assert_eq!(kernels::expm1_small(zeros).to_array(), [0.0; 4]);
+    assert_eq!(kernels::log1p_small(zeros).to_array(), [0.0; 4]);
 }
