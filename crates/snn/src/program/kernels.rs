@@ -524,8 +524,11 @@ fn lif(
     // The marked neurons' indices, eight marks at a time: a word with no
     // mark is skipped, the others compacted with no branch per neuron (each
     // index is written, the count moves past the marked ones).
-    idx.clear();
-    idx.resize(n + 8, 0);
+    // Room for every index and a word's worth of writes past the last
+    // (grown once; each entry is written before it is read).
+    if idx.len() < n + 8 {
+        idx.resize(n + 8, 0);
+    }
     let mut m = 0;
     for (w, bytes) in marked.chunks_exact(8).enumerate() {
         let word = u64::from_le_bytes([
@@ -543,12 +546,16 @@ fn lif(
         // Gathered four at a time and stepped in the lanes of an f64x4 with
         // no branch (four independent chains instead of one at a time).
         for quad in idx.chunks(4) {
-            let (mut jq, mut vq, mut rq) = ([0.0; 4], [0.0; 4], [0.0; 4]);
-            for (k, &i) in quad.iter().enumerate() {
-                (jq[k], vq[k], rq[k]) = (j[i], v0[i], r0[i]);
-            }
-            let (o, vn, rn, libm) =
-                lif_marked4(p, f64x4::from(jq), f64x4::from(vq), f64x4::from(rq));
+            // Lanes built from the values (not through an array in memory);
+            // a short last group repeats its first neuron.
+            let at = |k: usize| quad.get(k).copied().unwrap_or(quad[0]);
+            let (a, b, c, d) = (at(0), at(1), at(2), at(3));
+            let (o, vn, rn, libm) = lif_marked4(
+                p,
+                f64x4::from([j[a], j[b], j[c], j[d]]),
+                f64x4::from([v0[a], v0[b], v0[c], v0[d]]),
+                f64x4::from([r0[a], r0[b], r0[c], r0[d]]),
+            );
             let (o, vn, rn) = (o.to_array(), vn.to_array(), rn.to_array());
             for (k, &i) in quad.iter().enumerate() {
                 if libm & (1 << k) != 0 {
@@ -613,11 +620,11 @@ fn lif_marked4(p: &LifParams, j: f64x4, v0: f64x4, r0: f64x4) -> (f64x4, f64x4, 
 pub(super) const SMALL: f64 = 1.0 / 16.0;
 
 /// `expm1(x)` for `|x| <= SMALL`, per lane: `x + x^2 (1/2! + x/3! + ... +
-/// x^8/10!)`. The first left-out term is below `2.3e-20 |x|`; the result is
+/// x^7/9!)`. The first left-out term is below `4e-18 |x|`; the result is
 /// within one ulp of libm's (tested on the whole interval).
 #[inline]
 pub(super) fn expm1_small(x: f64x4) -> f64x4 {
-    const C: [f64; 9] = [
+    const C: [f64; 8] = [
         1.0 / 2.0,
         1.0 / 6.0,
         1.0 / 24.0,
@@ -626,17 +633,16 @@ pub(super) fn expm1_small(x: f64x4) -> f64x4 {
         1.0 / 5040.0,
         1.0 / 40320.0,
         1.0 / 362880.0,
-        1.0 / 3628800.0,
     ];
-    x + (x * x) * estrin9(&C, x)
+    x + (x * x) * estrin8(&C, x)
 }
 
-/// `log1p(z)` for `|z| <= SMALL`, per lane: `z + z^2 (-1/2 + z/3 - ... -
-/// z^12/14)`. The first left-out term is below `1.2e-18 |z|`; the result is
+/// `log1p(z)` for `|z| <= SMALL`, per lane: `z + z^2 (-1/2 + z/3 - ... +
+/// z^11/13)`. The first left-out term is below `1.6e-17 |z|`; the result is
 /// within one ulp of libm's (tested on the whole interval).
 #[inline]
 pub(super) fn log1p_small(z: f64x4) -> f64x4 {
-    const C: [f64; 13] = [
+    const C: [f64; 12] = [
         -1.0 / 2.0,
         1.0 / 3.0,
         -1.0 / 4.0,
@@ -649,36 +655,31 @@ pub(super) fn log1p_small(z: f64x4) -> f64x4 {
         1.0 / 11.0,
         -1.0 / 12.0,
         1.0 / 13.0,
-        -1.0 / 14.0,
     ];
-    z + (z * z) * estrin13(&C, z)
+    z + (z * z) * estrin12(&C, z)
 }
 
-/// `sum c[k] x^k` for 9 coefficients by Estrin's scheme: pairs
-/// `c[k] + c[k+1] x`, then pairs of those with `x^2`, then with `x^4` and
-/// `x^8`: a chain of depth 4 instead of Horner's 8 (the terms fall by
-/// `|x| <= SMALL` each, so the order of the sums does not reach the
-/// result's last bit).
+/// `sum c[k] x^k` for 8 coefficients by Estrin's scheme: pairs
+/// `c[k] + c[k+1] x`, then pairs of those with `x^2`, then with `x^4`: a
+/// chain of depth 3 instead of Horner's 7 (the terms fall by `|x| <= SMALL`
+/// each, so the order of the sums does not reach the result's last bit).
 #[inline(always)]
-fn estrin9(c: &[f64; 9], x: f64x4) -> f64x4 {
+fn estrin8(c: &[f64; 8], x: f64x4) -> f64x4 {
+    let k = |i: usize| f64x4::splat(c[i]);
+    let pair = |i: usize| k(i) + k(i + 1) * x;
+    let x2 = x * x;
+    (pair(0) + pair(2) * x2) + (pair(4) + pair(6) * x2) * (x2 * x2)
+}
+
+/// [`estrin8`] for 12 coefficients (depth 4 instead of 11).
+#[inline(always)]
+fn estrin12(c: &[f64; 12], x: f64x4) -> f64x4 {
     let k = |i: usize| f64x4::splat(c[i]);
     let pair = |i: usize| k(i) + k(i + 1) * x;
     let x2 = x * x;
     let x4 = x2 * x2;
     let low = (pair(0) + pair(2) * x2) + (pair(4) + pair(6) * x2) * x4;
-    low + k(8) * (x4 * x4)
-}
-
-/// [`estrin9`] for 13 coefficients (depth 4 instead of 12).
-#[inline(always)]
-fn estrin13(c: &[f64; 13], x: f64x4) -> f64x4 {
-    let k = |i: usize| f64x4::splat(c[i]);
-    let pair = |i: usize| k(i) + k(i + 1) * x;
-    let x2 = x * x;
-    let x4 = x2 * x2;
-    let low = (pair(0) + pair(2) * x2) + (pair(4) + pair(6) * x2) * x4;
-    let high = (pair(8) + pair(10) * x2) + k(12) * x4;
-    low + high * (x4 * x4)
+    low + (pair(8) + pair(10) * x2) * (x4 * x4)
 }
 
 /// Buffers [`lif`] reuses from step to step.
