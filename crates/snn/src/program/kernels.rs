@@ -480,8 +480,10 @@ fn lif_one(p: &LifParams, j: f64, out: &mut f64, v: &mut f64, r: &mut f64) {
 /// refractory, `delta_t = 0`) and do not spike: for them `expm1` has one of
 /// two arguments, computed once, and the first pass updates them with no
 /// branch (it vectorises). It marks the others (a spike, or a refractory
-/// period that ends within the step); the second pass runs [`lif_one`] on
-/// those from their state before the step (kept in `scratch`).
+/// period that ends within the step); the second pass steps those from
+/// their state before the step (kept in `scratch`), four at a time with
+/// [`lif_marked4`] when `dt / tau_rc <= SMALL`, else one at a time with
+/// [`lif_one`] (Nengo's step exactly).
 fn lif(
     p: &LifParams,
     j: &[f64],
@@ -523,9 +525,9 @@ fn lif(
     }
     // The marked neurons' indices, eight marks at a time: a word with no
     // mark is skipped, the others compacted with no branch per neuron (each
-    // index is written, the count moves past the marked ones).
-    // Room for every index and a word's worth of writes past the last
-    // (grown once; each entry is written before it is read).
+    // index is written, the count moves past the marked ones). `idx` has
+    // room for every index and a word's writes past the last (grown once;
+    // each entry is written before it is read).
     if idx.len() < n + 8 {
         idx.resize(n + 8, 0);
     }
