@@ -53,13 +53,9 @@ where
 {
     match op {
         Op::TimeUpdate { step, time } => {
-            let at = |v: &View| match &v.layout {
-                Layout::Range { start, .. } => *start,
-                Layout::Index(ix) => ix[0],
-            };
-            let next = mem[step.base][at(step)] + 1.0;
-            mem[step.base][at(step)] = next;
-            mem[time.base][at(time)] = next * dt;
+            let next = mem[step.base][step.first()] + 1.0;
+            mem[step.base][step.first()] = next;
+            mem[time.base][time.first()] = next * dt;
         }
         Op::Reset { dst, value } => match &dst.layout {
             super::Layout::Range { start, len } => {
@@ -253,79 +249,29 @@ where
             state,
             filter,
             mode,
-            inplace: true,
-            ..
-        } => {
-            let write = |o: &mut f64, y: f64| match mode {
-                WriteMode::Set | WriteMode::Update => *o = y,
-                WriteMode::Inc => *o += y,
-            };
-            match *filter {
-                FilterKind::OneX { a, b } => {
-                    with_taken(mem, [output.base, state.base], |mem, [o, x]| {
-                        let u = read(mem, input);
-                        let o = &mut o[span(output)];
-                        for ((o, x), u) in o.iter_mut().zip(&mut x[span(state)]).zip(u) {
-                            *x = a * *x + b * u;
-                            write(o, *x);
-                        }
-                    })
-                }
-                FilterKind::NoX { d } => with_taken(mem, [output.base], |mem, [o]| {
-                    let u = read(mem, input);
-                    for (o, u) in o[span(output)].iter_mut().zip(u) {
-                        write(o, d * u);
-                    }
-                }),
-                // `in_place` admits the two kinds above only.
-                FilterKind::NoD { .. } | FilterKind::General { .. } => {}
-            }
-        }
-        Op::LinearFilter {
-            input,
-            output,
-            state,
-            filter,
-            mode,
+            inplace,
             buf,
-            ..
         } => {
-            let [ub, xb, yb, tb] = buf;
-            input.gather(mem, ub);
-            state.gather(mem, xb);
-            let n = ub.len();
-            yb.clear();
-            match filter {
-                FilterKind::NoX { d } => yb.extend(ub.iter().map(|u| *d * u)),
-                FilterKind::OneX { a, b } => {
-                    for (x, u) in xb.iter_mut().zip(ub.iter()) {
-                        *x = *a * *x + *b * u;
+            let [ub, xb, ob, yb, tb] = buf;
+            let stateful = filter.order() > 0;
+            match (*inplace, stateful) {
+                (true, true) => with_taken(mem, [output.base, state.base], |mem, [o, x]| {
+                    let (o, x) = (&mut o[span(output)], &mut x[span(state)]);
+                    filter_step(filter, *mode, read(mem, input), x, o, yb, tb);
+                }),
+                (true, false) => with_taken(mem, [output.base], |mem, [o]| {
+                    let o = &mut o[span(output)];
+                    filter_step(filter, *mode, read(mem, input), &mut [], o, yb, tb);
+                }),
+                (false, _) => {
+                    input.gather(mem, ub);
+                    state.gather(mem, xb);
+                    output.gather(mem, ob);
+                    filter_step(filter, *mode, ub, xb, ob, yb, tb);
+                    if stateful {
+                        state.scatter(mem, xb);
                     }
-                    yb.extend_from_slice(xb);
-                }
-                FilterKind::NoD { a, b, c } => {
-                    advance(a, b, xb, ub, tb, n);
-                    output_of(c, xb, n, yb);
-                }
-                FilterKind::General { a, b, c, d } => {
-                    output_of(c, xb, n, yb);
-                    for (y, u) in yb.iter_mut().zip(ub.iter()) {
-                        *y += *d * u;
-                    }
-                    advance(a, b, xb, ub, tb, n);
-                }
-            }
-            if !xb.is_empty() {
-                state.scatter(mem, xb);
-            }
-            match mode {
-                WriteMode::Set | WriteMode::Update => output.scatter(mem, yb),
-                WriteMode::Inc => {
-                    output.gather(mem, tb);
-                    for (t, y) in tb.iter_mut().zip(yb.iter()) {
-                        *t += y;
-                    }
-                    output.scatter(mem, tb);
+                    output.scatter(mem, ob);
                 }
             }
         }
@@ -718,6 +664,46 @@ fn spiking_relu(dt: f64, amplitude: f64, j: &[f64], out: &mut [f64], v: &mut [f6
         let n = v[i].floor();
         out[i] = scale * n;
         v[i] -= n;
+    }
+}
+
+/// One step of a linear filter (Nengo's `LinearFilter` steps) on input `u`
+/// and state `x` (`(nx, n)`, empty for `NoX`), its output `y` written into
+/// `out` as `mode` says.
+fn filter_step(
+    filter: &FilterKind,
+    mode: WriteMode,
+    u: &[f64],
+    x: &mut [f64],
+    out: &mut [f64],
+    y: &mut Vec<f64>,
+    tmp: &mut Vec<f64>,
+) {
+    let n = u.len();
+    y.clear();
+    match filter {
+        FilterKind::NoX { d } => y.extend(u.iter().map(|u| *d * u)),
+        FilterKind::OneX { a, b } => {
+            for (x, u) in x.iter_mut().zip(u) {
+                *x = *a * *x + *b * u;
+            }
+            y.extend_from_slice(x);
+        }
+        FilterKind::NoD { a, b, c } => {
+            advance(a, b, x, u, tmp, n);
+            output_of(c, x, n, y);
+        }
+        FilterKind::General { a, b, c, d } => {
+            output_of(c, x, n, y);
+            for (y, u) in y.iter_mut().zip(u) {
+                *y += *d * u;
+            }
+            advance(a, b, x, u, tmp, n);
+        }
+    }
+    match mode {
+        WriteMode::Set | WriteMode::Update => out.copy_from_slice(y),
+        WriteMode::Inc => out.iter_mut().zip(y.iter()).for_each(|(o, y)| *o += y),
     }
 }
 

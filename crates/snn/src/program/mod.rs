@@ -165,7 +165,7 @@ pub enum FilterKind {
 }
 
 impl FilterKind {
-    fn order(&self) -> usize {
+    pub(super) fn order(&self) -> usize {
         match self {
             Self::NoX { .. } => 0,
             Self::OneX { .. } => 1,
@@ -391,6 +391,14 @@ impl View {
         }
     }
 
+    /// The element of a one-element view (a scalar signal) in its base.
+    fn first(&self) -> usize {
+        match &self.layout {
+            Layout::Range { start, .. } => *start,
+            Layout::Index(ix) => ix[0],
+        }
+    }
+
     /// The flat element indices in the base (C order).
     fn indices(&self) -> Vec<usize> {
         match &self.layout {
@@ -457,7 +465,8 @@ enum Op {
         filter: FilterKind,
         mode: WriteMode,
         inplace: bool,
-        buf: [Vec<f64>; 4],
+        /// Gathered input, state and output; the filter's output; scratch.
+        buf: [Vec<f64>; 5],
     },
     Host {
         id: usize,
@@ -607,6 +616,26 @@ fn finite_param(ctx: &str, name: &str, v: f64) -> Result<f64, SnnError> {
             format!("parameter {name} must be finite, got {v}"),
         ))
     }
+}
+
+/// The parameters LIF and LIFRate share: all finite, `tau_rc > 0`, `tau_ref >= 0`.
+fn lif_params(
+    ctx: &str,
+    model: &str,
+    tau_rc: f64,
+    tau_ref: f64,
+    amplitude: f64,
+) -> Result<(), SnnError> {
+    finite_param(ctx, "tau_rc", tau_rc)?;
+    finite_param(ctx, "tau_ref", tau_ref)?;
+    finite_param(ctx, "amplitude", amplitude)?;
+    if tau_rc <= 0.0 || tau_ref < 0.0 {
+        return Err(bad(
+            ctx,
+            format!("{model} needs tau_rc > 0 and tau_ref >= 0"),
+        ));
+    }
+    Ok(())
 }
 
 /// Pads a shape to two axes with leading ones (Nengo's `broadcast_shape(s, 2)`).
@@ -796,12 +825,7 @@ impl Program {
                             min_voltage,
                             amplitude,
                         } => {
-                            let tau_rc = finite_param(ctx, "tau_rc", tau_rc)?;
-                            finite_param(ctx, "tau_ref", tau_ref)?;
-                            finite_param(ctx, "amplitude", amplitude)?;
-                            if tau_rc <= 0.0 || tau_ref < 0.0 {
-                                return Err(bad(ctx, "LIF needs tau_rc > 0 and tau_ref >= 0"));
-                            }
+                            lif_params(ctx, "LIF", tau_rc, tau_ref, amplitude)?;
                             if min_voltage.is_nan() || min_voltage > 0.0 {
                                 return Err(bad(
                                     ctx,
@@ -815,12 +839,7 @@ impl Program {
                             tau_ref,
                             amplitude,
                         } => {
-                            let tau_rc = finite_param(ctx, "tau_rc", tau_rc)?;
-                            finite_param(ctx, "tau_ref", tau_ref)?;
-                            finite_param(ctx, "amplitude", amplitude)?;
-                            if tau_rc <= 0.0 || tau_ref < 0.0 {
-                                return Err(bad(ctx, "LIFRate needs tau_rc > 0 and tau_ref >= 0"));
-                            }
+                            lif_params(ctx, "LIFRate", tau_rc, tau_ref, amplitude)?;
                             (false, false)
                         }
                         NeuronKind::RectifiedLinear { amplitude } => {
@@ -918,8 +937,7 @@ impl Program {
                         vec![&output]
                     };
                     Op::LinearFilter {
-                        inplace: matches!(filter, FilterKind::NoX { .. } | FilterKind::OneX { .. })
-                            && in_place(&[&input], &stateful),
+                        inplace: in_place(&[&input], &stateful),
                         input,
                         output,
                         state,
@@ -1041,11 +1059,7 @@ impl Program {
 
     /// The current step count (the step counter signal).
     pub fn n_steps(&self) -> f64 {
-        let b = &self.mem[self.step.base];
-        match &self.step.layout {
-            Layout::Range { start, .. } => b[*start],
-            Layout::Index(ix) => b[ix[0]],
-        }
+        self.mem[self.step.base][self.step.first()]
     }
 
     /// Samples recorded by probe `p` so far, rows of the probe's size back to back.

@@ -867,6 +867,23 @@ fn in_place_and_gathered_ops_agree() {
         for (filter, nx) in [
             (FilterKind::OneX { a: 0.8, b: 0.2 }, 1),
             (FilterKind::NoX { d: 3.0 }, 0),
+            (
+                FilterKind::NoD {
+                    a: vec![0.5, 0.1, 0.0, 0.25],
+                    b: vec![1.0, 2.0],
+                    c: vec![1.0, -1.0],
+                },
+                2,
+            ),
+            (
+                FilterKind::General {
+                    a: vec![0.5, 0.1, 0.0, 0.25],
+                    b: vec![1.0, 2.0],
+                    c: vec![1.0, -1.0],
+                    d: 0.5,
+                },
+                2,
+            ),
         ] {
             let mut spec = filter_program(filter, nx, &[0.5], 1.0, mode);
             spec.bases.push(base(&[0.125]));
