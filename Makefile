@@ -78,11 +78,14 @@ nengo-smoke: nengo-install
 	$(NENGO_PY) tests/nengo/run_suite.py --smoke --out $(OUT)/nengo-smoke
 
 ## The escape network on nengo.Simulator and on pyhexapod.nengo.Simulator at
-## 4 x 100 and 4 x 5000 neurons: probe data equal, run-phase times and ratio
+## 4 x 100 and 4 x 5000 neurons, with SciPy (BsrDotInc) and without: probe
+## data equal, run-phase times and ratio
 ## (docs/nengo.md). Not part of make test.
 nengo-speed: nengo-install
 	$(NENGO_PY) examples/python/escape_nengo.py --neurons 100 --repeats 3 --out $(OUT)/python
+	$(NENGO_PY) examples/python/escape_nengo.py --neurons 100 --repeats 3 --without-scipy
 	$(NENGO_PY) examples/python/escape_nengo.py --neurons 5000 --repeats 1
+	$(NENGO_PY) examples/python/escape_nengo.py --neurons 5000 --repeats 1 --without-scipy
 
 ## Python-to-Rust call overhead of a simulation step and vectorised env throughput.
 bench-py: py-install

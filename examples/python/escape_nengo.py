@@ -12,12 +12,22 @@ each (build excluded, best of `--repeats`) and their ratio, and draws both
 pivots (`--out DIR`).
 
     python examples/python/escape_nengo.py --neurons 100 --out out/python
+
+With SciPy installed Nengo's optimizer merges the encoder and decoder
+products into block-sparse `BsrDotInc` operators; `--without-scipy` runs
+both simulators as on an installation without SciPy (Nengo's imports of it
+fail, so its optimizer merges less and makes `DotInc`s).
 """
 
 import argparse
 import json
+import sys
 import time
 from pathlib import Path
+
+if "--without-scipy" in sys.argv:
+    # Before Nengo is imported: its optional `import scipy...` then fail.
+    sys.modules["scipy"] = None
 
 import nengo
 import numpy as np
@@ -71,6 +81,8 @@ def main():
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--out", type=Path, default=None, help="directory for the figure")
+    ap.add_argument("--without-scipy", action="store_true",
+                    help="run as if SciPy were not installed (no BsrDotInc operators)")
     args = ap.parse_args()
     if args.neurons < 1 or args.hold <= 0 or args.repeats < 1:
         ap.error("--neurons and --repeats must be >= 1, --hold > 0")
@@ -89,6 +101,7 @@ def main():
         "neurons_per_stage": args.neurons,
         "simulated_s": duration,
         "steps": len(t),
+        "scipy": not args.without_scipy,
         "max_abs_diff_pivot": float(np.max(np.abs(ours["pivot"] - ref["pivot"]))),
         "same_spikes": same_spikes,
         "nengo_run_s": ref_s,

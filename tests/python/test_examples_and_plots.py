@@ -63,6 +63,12 @@ def test_plot_inputs_are_checked(tmp_path):
         ("maze.py", ["--seed", "3"], ["maze_route.png", "learning_curves.png"]),
         ("escape.py", ["--neurons", "50"], ["escape_trajectory.png"]),
         ("gym_walk.py", [], []),
+        # The escape network on both Nengo simulators (the script asserts
+        # equal probe data), with SciPy (BsrDotInc) and without.
+        ("escape_nengo.py", ["--neurons", "50", "--hold", "0.05", "--repeats", "1"],
+         ["escape_nengo.png"]),
+        ("escape_nengo.py",
+         ["--neurons", "50", "--hold", "0.05", "--repeats", "1", "--without-scipy"], []),
     ],
 )
 def test_examples_run(tmp_path, script, args, outputs):

@@ -268,3 +268,79 @@ def test_bad_program_is_nengo_build_error_naming_the_op():
     model = _model_with(Copy(src, dst, dst_slice=[0, 5], inc=True))
     with pytest.raises(BuildError, match=r"op \d+ \(Copy\): dst index 5 is out of range for 3 rows"):
         hxn.Simulator(None, model=model, progress_bar=False)
+
+
+def test_block_sparse_products_of_the_optimizer_run_natively():
+    # Ensembles of one shape fed by different signals: with SciPy installed
+    # Nengo's optimizer merges their encoder products into a BsrDotInc
+    # operator, which must run in Rust with Nengo's results.
+    pytest.importorskip("scipy")
+    with nengo.Network(seed=8) as net:
+        out = nengo.Node(size_in=2)
+        spikes = []
+        for k in range(3):
+            stim = nengo.Node(lambda t, k=k: [np.sin((k + 2) * t), np.cos(3 * t)])
+            ens = nengo.Ensemble(30, 2)
+            nengo.Connection(stim, ens)
+            nengo.Connection(ens, out, transform=[[1, 0], [0, -0.5 * k]])
+            spikes.append(nengo.Probe(ens.neurons))
+        p = nengo.Probe(out, synapse=0.01)
+    (_, ref), (osim, ours) = run_both(net)
+    assert_same(ref, ours, spikes=set(spikes))
+    assert np.abs(ours[p][-50:]).max() > 0.2
+    assert any(type(op).__name__ == "BsrDotInc" for op in osim._step_order)
+    assert "BsrDotInc" not in osim.host_op_types
+
+
+def _bsr_model(x_size=None):
+    # Block row 0: blocks in block columns 2 and 0; block row 1: none; block
+    # row 2: column 2 twice (SciPy sums duplicates) and column 1. Blocks of
+    # 2 x 3; x grows every step so each step's product differs.
+    from nengo.builder.operator import BsrDotInc, Copy
+    from nengo.builder.signal import Signal
+
+    rng = np.random.RandomState(3)
+    a = Signal(rng.uniform(-1, 1, size=(5, 2, 3)), name="blocks")
+    x = Signal(rng.uniform(-1, 1, size=x_size or 9), name="x")
+    one = Signal(np.full(x_size or 9, 0.25), name="one")
+    y = Signal(np.ones(6), name="y")
+    ops = [
+        Copy(one, x, inc=True),
+        # reshape given, as Nengo's optimizer does (DotInc's shape check is
+        # for dense products).
+        BsrDotInc(a, x, y, indices=np.array([2, 0, 2, 1, 2]), indptr=np.array([0, 2, 2, 5]),
+                  reshape=False),
+    ]
+    return _model_with(*ops), y
+
+
+def test_block_sparse_product_with_empty_rows_and_duplicate_blocks():
+    pytest.importorskip("scipy")
+    values = []
+    for cls in (nengo.Simulator, hxn.Simulator):
+        model, y = _bsr_model()
+        with cls(None, model=model, progress_bar=False, optimize=False) as sim:
+            sim.run_steps(4)
+            values.append(sim.signals[y].copy())
+            if cls is hxn.Simulator:
+                assert sim.host_ops == 0
+    np.testing.assert_allclose(values[1], values[0], rtol=0, atol=1e-12)
+    # The empty block row is untouched; the others moved.
+    np.testing.assert_array_equal(values[1][2:4], [1.0, 1.0])
+    assert np.all(values[1][[0, 1, 4, 5]] != 1.0)
+
+
+def test_block_sparse_product_scipy_refuses_runs_as_nengos_step():
+    # x longer than the matrix's columns: SciPy's dot raises at the first
+    # step; the op runs as a host op so the same error comes from SciPy.
+    pytest.importorskip("scipy")
+    errors = []
+    for cls in (nengo.Simulator, hxn.Simulator):
+        model, _ = _bsr_model(x_size=10)
+        with cls(None, model=model, progress_bar=False, optimize=False) as sim:
+            if cls is hxn.Simulator:
+                assert sim.host_op_types == ["BsrDotInc"]
+            with pytest.raises(ValueError) as e:
+                sim.run_steps(1)
+            errors.append(str(e.value))
+    assert errors[0] == errors[1]

@@ -75,6 +75,13 @@ fn op_spec(t: &Bound<'_, PyTuple>) -> PyResult<OpSpec> {
             x: v(t, 2, k)?,
             y: v(t, 3, k)?,
         },
+        "bsrdot" => OpSpec::BsrDotInc {
+            a: v(t, 1, k)?,
+            x: v(t, 2, k)?,
+            y: v(t, 3, k)?,
+            indices: item(t, 4, k)?,
+            indptr: item(t, 5, k)?,
+        },
         "lif" => OpSpec::Neurons {
             kind: NeuronKind::Lif {
                 tau_rc: item(t, 5, k)?,

@@ -5,6 +5,8 @@ is a subclass). Nengo's own builder and optimizer make the signals and
 operators, so encoders, gains, biases and decoders are Nengo's bit for bit.
 The operators then run in ``snn::program`` (Rust) in Nengo's step order:
 ``TimeUpdate``, ``Reset``, ``Copy``, ``ElementwiseInc``, ``DotInc``,
+``BsrDotInc`` (the block-sparse products Nengo's optimizer makes when SciPy
+is installed),
 ``SimNeurons`` for ``LIF``, ``LIFRate``, ``RectifiedLinear`` and
 ``SpikingRectifiedLinear``, ``SimProcess`` for ``LinearFilter`` synapses
 (``Lowpass``, ``Alpha``, ``LinearFilter``) and probes. Every other operator
@@ -23,6 +25,7 @@ try:
     import nengo
     from nengo.builder.neurons import SimNeurons
     from nengo.builder.operator import (
+        BsrDotInc,
         Copy,
         DotInc,
         ElementwiseInc,
@@ -45,6 +48,33 @@ from ._pyhexapod import NengoProgram, SnnError
 __all__ = ["Simulator"]
 
 _REAL_KINDS = "fiub"
+
+
+def _bsr_op(op, view):
+    """The native form of a BsrDotInc op, or None when its matrix is not one
+    SciPy's ``bsr_matrix((A, indices, indptr)).dot(X)`` takes as it is (the
+    host op then runs Nengo's own step, errors included)."""
+    indices = np.asarray(op.indices)
+    indptr = np.asarray(op.indptr)
+    if op.A.ndim != 3 or op.X.ndim != 1 or indices.ndim != 1 or indptr.ndim != 1:
+        return None
+    if indices.dtype.kind not in "iu" or indptr.dtype.kind not in "iu":
+        return None
+    blocks, rows, cols = op.A.shape
+    if len(indices) != blocks or blocks == 0 or len(indptr) < 2:
+        return None
+    if indices.min() < 0 or indptr[0] != 0 or indptr[-1] != blocks or np.any(np.diff(indptr) < 0):
+        return None
+    if op.X.size != (int(indices.max()) + 1) * cols or op.Y.size != (len(indptr) - 1) * rows:
+        return None
+    return (
+        "bsrdot",
+        view(op.A),
+        view(op.X),
+        view(op.Y),
+        [int(i) for i in indices],
+        [int(i) for i in indptr],
+    )
 
 
 def _neuron_op(op, view):
@@ -265,6 +295,8 @@ class Simulator(nengo.Simulator):
             if op.A.ndim > 2:
                 return None
             return ("dot", view(op.A), view(op.X), view(op.Y))
+        if t is BsrDotInc:
+            return _bsr_op(op, view)
         if t is SimNeurons:
             return _neuron_op(op, view)
         if t is SimProcess:

@@ -172,6 +172,50 @@ where
             dot_inc(a_slice, xb, yb, *cols);
             y.scatter(mem, yb);
         }
+        Op::BsrDotInc {
+            a,
+            x,
+            y,
+            block,
+            indices,
+            indptr,
+            inplace: true,
+            buf,
+        } => with_taken(mem, [y.base], |mem, [yv]| {
+            let inc = &mut buf[3];
+            bsr_inc(
+                read(mem, a),
+                read(mem, x),
+                &mut yv[span(y)],
+                *block,
+                indices,
+                indptr,
+                inc,
+            );
+        }),
+        Op::BsrDotInc {
+            a,
+            x,
+            y,
+            block,
+            indices,
+            indptr,
+            buf,
+            ..
+        } => {
+            let [ab, xb, yb, inc] = buf;
+            x.gather(mem, xb);
+            y.gather(mem, yb);
+            let a_slice: &[f64] = match &a.layout {
+                Layout::Range { start, len } => &mem[a.base][*start..*start + *len],
+                Layout::Index(_) => {
+                    a.gather(mem, ab);
+                    &ab[..]
+                }
+            };
+            bsr_inc(a_slice, xb, yb, *block, indices, indptr, inc);
+            y.scatter(mem, yb);
+        }
         Op::Neurons {
             kind,
             j,
@@ -786,6 +830,46 @@ fn dot_inc(a: &[f64], x: &[f64], y: &mut [f64], cols: Option<usize>) {
                 }
             }
         }
+    }
+}
+
+/// `y += B x` for the block-sparse `B` of `a` (`blocks x rows x cols`),
+/// `indices` and `indptr`: as SciPy's `bsr_matrix.dot`, the product is
+/// summed into `inc` (zeroed) block by block, then added to `y`.
+fn bsr_inc(
+    a: &[f64],
+    x: &[f64],
+    y: &mut [f64],
+    [rows, cols]: [usize; 2],
+    indices: &[usize],
+    indptr: &[usize],
+    inc: &mut Vec<f64>,
+) {
+    inc.clear();
+    inc.resize(y.len(), 0.0);
+    if rows > 0 && cols > 0 {
+        let size = rows * cols;
+        for (i, w) in indptr.windows(2).enumerate() {
+            let out = &mut inc[i * rows..(i + 1) * rows];
+            for k in w[0]..w[1] {
+                let blk = &a[k * size..(k + 1) * size];
+                let xb = &x[indices[k] * cols..(indices[k] + 1) * cols];
+                if cols == 1 {
+                    // One column (an encoder block): a scaled copy, which vectorises.
+                    let s = xb[0];
+                    for (o, v) in out.iter_mut().zip(blk) {
+                        *o += v * s;
+                    }
+                } else {
+                    for (o, row) in out.iter_mut().zip(blk.chunks_exact(cols)) {
+                        *o += dot(row, xb);
+                    }
+                }
+            }
+        }
+    }
+    for (yv, d) in y.iter_mut().zip(inc.iter()) {
+        *yv += d;
     }
 }
 

@@ -11,7 +11,9 @@
 //!
 //! Native kernels reproduce Nengo's step maths in `f64`: `TimeUpdate`,
 //! `Reset`, `Copy` (slices, index arrays, set or increment with repeats),
-//! `ElementwiseInc` (Nengo's broadcasting), `DotInc`, `SimNeurons` for LIF,
+//! `ElementwiseInc` (Nengo's broadcasting), `DotInc`, `BsrDotInc` (the
+//! block-sparse products Nengo's optimizer makes when SciPy is installed),
+//! `SimNeurons` for LIF,
 //! LIFRate, RectifiedLinear and SpikingRectifiedLinear, and `SimProcess` for
 //! linear filters given as discrete state-space matrices (Nengo's `NoX`,
 //! `OneX`, `NoD` and `General` steps). Any other operator is an
@@ -236,6 +238,27 @@ pub enum OpSpec {
         /// Incremented signal.
         y: ViewSpec,
     },
+    /// `y[...] += B @ x` for a block-sparse `B` (Nengo's `BsrDotInc`, which
+    /// its optimizer makes from many `DotInc`s when SciPy is installed): `a`
+    /// holds the blocks, shape `(blocks, rows, cols)`; block row `i` has the
+    /// blocks `indptr[i]..indptr[i + 1]`, block `k` in block column
+    /// `indices[k]` (SciPy's BSR format). As SciPy's `bsr_matrix.dot`, the
+    /// product goes into a zeroed vector block by block, which is then added
+    /// to `y`; each block row is a dot product as [`OpSpec::DotInc`]'s, so
+    /// results agree with SciPy's to rounding.
+    BsrDotInc {
+        /// The blocks, shape `(blocks, rows, cols)`.
+        a: ViewSpec,
+        /// Vector of `(max(indices) + 1) * cols` elements.
+        x: ViewSpec,
+        /// Incremented signal, `(indptr.len() - 1) * rows` elements.
+        y: ViewSpec,
+        /// Block column of each block.
+        indices: Vec<usize>,
+        /// Where each block row's blocks start in `indices` (one more than
+        /// the block rows, from 0 to the number of blocks, non-decreasing).
+        indptr: Vec<usize>,
+    },
     /// `SimNeurons`: one step of a neuron population.
     Neurons {
         /// The model.
@@ -283,6 +306,7 @@ impl OpSpec {
             Self::Copy { .. } => "Copy",
             Self::ElementwiseInc { .. } => "ElementwiseInc",
             Self::DotInc { .. } => "DotInc",
+            Self::BsrDotInc { .. } => "BsrDotInc",
             Self::Neurons { .. } => "SimNeurons",
             Self::LinearFilter { .. } => "SimProcess(LinearFilter)",
             Self::Host { .. } => "Host",
@@ -447,6 +471,18 @@ enum Op {
         cols: Option<usize>,
         inplace: bool,
         buf: [Vec<f64>; 3],
+    },
+    BsrDotInc {
+        a: View,
+        x: View,
+        y: View,
+        /// Rows and columns of a block.
+        block: [usize; 2],
+        indices: Vec<usize>,
+        indptr: Vec<usize>,
+        inplace: bool,
+        /// Gathered A, x, y; the product before it is added to y.
+        buf: [Vec<f64>; 4],
     },
     Neurons {
         kind: NeuronKind,
@@ -804,6 +840,55 @@ impl Program {
                         x,
                         y,
                         cols,
+                        buf: Default::default(),
+                    }
+                }
+                OpSpec::BsrDotInc {
+                    a,
+                    x,
+                    y,
+                    indices,
+                    indptr,
+                } => {
+                    let (a, x, y) = (r(a)?, r(x)?, r(y)?);
+                    writable(&bases, &y, ctx, "Y")?;
+                    let &[blocks, rows, cols] = a.shape.as_slice() else {
+                        return Err(bad(
+                            ctx,
+                            format!(
+                                "A has shape {:?}; a block-sparse matrix needs (blocks, rows, cols)",
+                                a.shape
+                            ),
+                        ));
+                    };
+                    same_len(ctx, "indices (one per block)", blocks, indices.len())?;
+                    if indptr.first() != Some(&0)
+                        || indptr.last() != Some(&blocks)
+                        || indptr.windows(2).any(|w| w[1] < w[0])
+                    {
+                        return Err(bad(
+                            ctx,
+                            format!(
+                                "indptr {indptr:?} must rise from 0 to the number of blocks ({blocks})"
+                            ),
+                        ));
+                    }
+                    let block_cols = indices.iter().max().map_or(0, |m| m + 1);
+                    same_len(ctx, "X (block columns x cols)", block_cols * cols, x.len())?;
+                    same_len(
+                        ctx,
+                        "Y (block rows x rows)",
+                        (indptr.len() - 1) * rows,
+                        y.len(),
+                    )?;
+                    Op::BsrDotInc {
+                        inplace: in_place(&[&a, &x], &[&y]),
+                        a,
+                        x,
+                        y,
+                        block: [rows, cols],
+                        indices: indices.clone(),
+                        indptr: indptr.clone(),
                         buf: Default::default(),
                     }
                 }

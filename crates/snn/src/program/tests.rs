@@ -122,6 +122,79 @@ fn dot_inc_with_a_transposed_view_and_a_scalar() {
     assert_eq!(p.base(2).unwrap(), &[4.5, 6.5]);
 }
 
+/// A block-sparse program: `blocks` blocks of `rows x cols` (values from a
+/// sine) in block rows given by `indptr`, block columns `indices`; y starts
+/// at 1 and is incremented every step.
+fn bsr_program(rows: usize, cols: usize, indices: &[usize], indptr: &[usize]) -> ProgramSpec {
+    let blocks = indices.len();
+    let a: Vec<f64> = (0..blocks * rows * cols)
+        .map(|k| (k as f64 * 0.61 + 0.3).sin())
+        .collect();
+    let bc = indices.iter().max().map_or(0, |m| m + 1);
+    let x: Vec<f64> = (0..bc * cols).map(|k| 1.5 - k as f64 * 0.25).collect();
+    let ny = (indptr.len() - 1) * rows;
+    program(
+        vec![ro(&a), base(&x), base(&vec![1.0; ny])],
+        vec![OpSpec::BsrDotInc {
+            a: ViewSpec::dense(2, 0, &[blocks, rows, cols]),
+            x: ViewSpec::range(3, 0, x.len()),
+            y: ViewSpec::range(4, 0, ny),
+            indices: indices.to_vec(),
+            indptr: indptr.to_vec(),
+        }],
+        vec![ProbeSpec {
+            view: ViewSpec::range(4, 0, ny),
+            period: 1.0,
+        }],
+    )
+}
+
+/// The dense matrix of a block-sparse one, row-major.
+fn bsr_dense(
+    a: &[f64],
+    [rows, cols]: [usize; 2],
+    indices: &[usize],
+    indptr: &[usize],
+) -> (Vec<f64>, usize) {
+    let bc = indices.iter().max().map_or(0, |m| m + 1);
+    let (nr, nc) = ((indptr.len() - 1) * rows, bc * cols);
+    let mut m = vec![0.0; nr * nc];
+    for (i, w) in indptr.windows(2).enumerate() {
+        for k in w[0]..w[1] {
+            for r in 0..rows {
+                for c in 0..cols {
+                    // Blocks in one place add up (SciPy keeps duplicates and sums them).
+                    m[(i * rows + r) * nc + indices[k] * cols + c] += a[(k * rows + r) * cols + c];
+                }
+            }
+        }
+    }
+    (m, nc)
+}
+
+#[test]
+fn bsr_dot_inc_is_the_dense_product() {
+    // Block row 0: blocks in columns 2 and 0; block row 1: none; block
+    // row 2: column 2 twice (duplicates sum) and column 1.
+    for (rows, cols) in [(2, 3), (3, 1), (1, 9), (1, 1)] {
+        let indices = [2, 0, 2, 1, 2];
+        let indptr = [0, 2, 2, 5];
+        let spec = bsr_program(rows, cols, &indices, &indptr);
+        let (a, x) = (spec.bases[2].init.clone(), spec.bases[3].init.clone());
+        let (m, nc) = bsr_dense(&a, [rows, cols], &indices, &indptr);
+        let p = run(spec, 2);
+        for (r, got) in p.base(4).unwrap().iter().enumerate() {
+            let want = 1.0 + 2.0 * (0..nc).map(|c| m[r * nc + c] * x[c]).sum::<f64>();
+            assert!(
+                (got - want).abs() < 1e-12,
+                "{rows}x{cols} blocks, row {r}: {got} vs {want}"
+            );
+        }
+        // The empty block row keeps its value.
+        assert_eq!(p.base(4).unwrap()[rows..2 * rows], vec![1.0; rows][..]);
+    }
+}
+
 #[test]
 fn copy_with_slices_index_arrays_and_repeats() {
     // dst[[0, 0, -1]] += src[1:4] = [2, 3, 4]: dst[0] += 2 + 3, dst[2] += 4
@@ -536,6 +609,46 @@ fn malformed_programs_are_typed_errors() {
         vec![],
     );
     assert!(bad_problem(spec).contains("X (columns of A): expected 3 elements, got 2"));
+    // Block-sparse products: indptr not from 0 to the blocks, or falling;
+    // an index per block; x and y sized by the block columns and rows.
+    let bsr = |indices: Vec<usize>, indptr: Vec<usize>, nx: usize, shape: Vec<usize>| {
+        let mut spec = bsr_program(2, 3, &[1, 0], &[0, 1, 2]);
+        spec.bases[3].init = vec![0.0; nx];
+        if let OpSpec::BsrDotInc {
+            a,
+            x,
+            indices: i,
+            indptr: p,
+            ..
+        } = &mut spec.ops[1]
+        {
+            (*i, *p) = (indices, indptr);
+            x.shape = vec![nx];
+            *a = ViewSpec::dense(2, 0, &shape);
+        }
+        bad_problem(spec)
+    };
+    assert!(
+        bsr(vec![1, 0], vec![0, 1, 3], 6, vec![2, 2, 3])
+            .contains("indptr [0, 1, 3] must rise from 0 to the number of blocks (2)")
+    );
+    assert!(bsr(vec![1, 0], vec![0, 2, 1, 2], 6, vec![2, 2, 3]).contains("must rise from 0"));
+    assert!(
+        bsr(vec![1], vec![0, 1, 2], 6, vec![2, 2, 3])
+            .contains("indices (one per block): expected 2 elements, got 1")
+    );
+    assert!(
+        bsr(vec![1, 0], vec![0, 1, 2], 5, vec![2, 2, 3])
+            .contains("X (block columns x cols): expected 6 elements, got 5")
+    );
+    assert!(
+        bsr(vec![1, 0], vec![0, 2], 6, vec![2, 2, 3])
+            .contains("Y (block rows x rows): expected 2 elements, got 4")
+    );
+    assert!(
+        bsr(vec![1, 0], vec![0, 1, 2], 6, vec![4, 3])
+            .contains("A has shape [4, 3]; a block-sparse matrix needs (blocks, rows, cols)")
+    );
     // A NaN neuron parameter.
     let mut spec = lif_program(1.0, 0.0);
     if let OpSpec::Neurons { kind, .. } = &mut spec.ops[1] {
@@ -769,6 +882,19 @@ fn packed(spec: &ProgramSpec) -> ProgramSpec {
                 x: mv(x),
                 y: mv(y),
             },
+            OpSpec::BsrDotInc {
+                a,
+                x,
+                y,
+                indices,
+                indptr,
+            } => OpSpec::BsrDotInc {
+                a: mv(a),
+                x: mv(x),
+                y: mv(y),
+                indices: indices.clone(),
+                indptr: indptr.clone(),
+            },
             OpSpec::Neurons {
                 kind,
                 j,
@@ -961,6 +1087,9 @@ fn in_place_and_gathered_ops_agree() {
         }],
     );
     same_in_place_and_gathered(spec.clone(), 3);
+    for (rows, cols) in [(2, 3), (3, 1)] {
+        same_in_place_and_gathered(bsr_program(rows, cols, &[2, 0, 2, 1], &[0, 2, 2, 4]), 3);
+    }
     // And the values. y gains A x + 2 A[0, 0..5] (the first five elements
     // of A as a 5 x 1 matrix) a step; the copy target gains 2 x + x, then
     // [2..5] is set to 2 and [1..3] gains 2.
