@@ -835,7 +835,8 @@ fn dot_inc(a: &[f64], x: &[f64], y: &mut [f64], cols: Option<usize>) {
 
 /// `y += B x` for the block-sparse `B` of `a` (`blocks x rows x cols`),
 /// `indices` and `indptr`: as SciPy's `bsr_matrix.dot`, the product is
-/// summed into `inc` (zeroed) block by block, then added to `y`.
+/// summed into `inc` (zeroed) block by block, then added to `y`; with at
+/// most one block a block row, each element is added to `y` as it is made.
 fn bsr_inc(
     a: &[f64],
     x: &[f64],
@@ -845,6 +846,26 @@ fn bsr_inc(
     indptr: &[usize],
     inc: &mut Vec<f64>,
 ) {
+    if indptr.windows(2).all(|w| w[1] - w[0] <= 1) {
+        // At most one block a block row (Nengo's optimizer makes block
+        // diagonals): each element of the product is one sum from zero, so
+        // it is added to y directly (`0.0 +` keeps SciPy's bits for -0).
+        for (i, w) in indptr.windows(2).enumerate() {
+            let out = &mut y[i * rows..(i + 1) * rows];
+            if w[0] == w[1] || cols == 0 {
+                out.iter_mut().for_each(|o| *o += 0.0);
+            } else {
+                let k = w[0];
+                block_inc(
+                    &a[k * rows * cols..(k + 1) * rows * cols],
+                    &x[indices[k] * cols..(indices[k] + 1) * cols],
+                    out,
+                    cols,
+                );
+            }
+        }
+        return;
+    }
     inc.clear();
     inc.resize(y.len(), 0.0);
     if rows > 0 && cols > 0 {
@@ -854,22 +875,27 @@ fn bsr_inc(
             for k in w[0]..w[1] {
                 let blk = &a[k * size..(k + 1) * size];
                 let xb = &x[indices[k] * cols..(indices[k] + 1) * cols];
-                if cols == 1 {
-                    // One column (an encoder block): a scaled copy, which vectorises.
-                    let s = xb[0];
-                    for (o, v) in out.iter_mut().zip(blk) {
-                        *o += v * s;
-                    }
-                } else {
-                    for (o, row) in out.iter_mut().zip(blk.chunks_exact(cols)) {
-                        *o += dot(row, xb);
-                    }
-                }
+                block_inc(blk, xb, out, cols);
             }
         }
     }
     for (yv, d) in y.iter_mut().zip(inc.iter()) {
         *yv += d;
+    }
+}
+
+/// `out += 0 + blk xb` for one `rows x cols` block (`cols > 0`).
+fn block_inc(blk: &[f64], xb: &[f64], out: &mut [f64], cols: usize) {
+    if cols == 1 {
+        // One column (an encoder block): a scaled copy, which vectorises.
+        let s = xb[0];
+        for (o, v) in out.iter_mut().zip(blk) {
+            *o += 0.0 + v * s;
+        }
+    } else {
+        for (o, row) in out.iter_mut().zip(blk.chunks_exact(cols)) {
+            *o += 0.0 + dot(row, xb);
+        }
     }
 }
 

@@ -176,12 +176,20 @@ fn bsr_dense(
 fn bsr_dot_inc_is_the_dense_product() {
     // Block row 0: blocks in columns 2 and 0; block row 1: none; block
     // row 2: column 2 twice (duplicates sum) and column 1.
-    for (rows, cols) in [(2, 3), (3, 1), (1, 9), (1, 1)] {
-        let indices = [2, 0, 2, 1, 2];
-        let indptr = [0, 2, 2, 5];
-        let spec = bsr_program(rows, cols, &indices, &indptr);
+    // Also one block a block row or none (the optimizer's block diagonals).
+    for (rows, cols, indices, indptr) in
+        [(2, 3), (3, 1), (1, 9), (1, 1)]
+            .into_iter()
+            .flat_map(|(r, c)| {
+                [
+                    (r, c, &[2, 0, 2, 1, 2][..], &[0, 2, 2, 5][..]),
+                    (r, c, &[1, 2, 0][..], &[0, 1, 1, 2, 3][..]),
+                ]
+            })
+    {
+        let spec = bsr_program(rows, cols, indices, indptr);
         let (a, x) = (spec.bases[2].init.clone(), spec.bases[3].init.clone());
-        let (m, nc) = bsr_dense(&a, [rows, cols], &indices, &indptr);
+        let (m, nc) = bsr_dense(&a, [rows, cols], indices, indptr);
         let p = run(spec, 2);
         for (r, got) in p.base(4).unwrap().iter().enumerate() {
             let want = 1.0 + 2.0 * (0..nc).map(|c| m[r * nc + c] * x[c]).sum::<f64>();
@@ -1089,6 +1097,7 @@ fn in_place_and_gathered_ops_agree() {
     same_in_place_and_gathered(spec.clone(), 3);
     for (rows, cols) in [(2, 3), (3, 1)] {
         same_in_place_and_gathered(bsr_program(rows, cols, &[2, 0, 2, 1], &[0, 2, 2, 4]), 3);
+        same_in_place_and_gathered(bsr_program(rows, cols, &[1, 0], &[0, 1, 1, 2]), 3);
     }
     // And the values. y gains A x + 2 A[0, 0..5] (the first five elements
     // of A as a 5 x 1 matrix) a step; the copy target gains 2 x + x, then
