@@ -23,6 +23,18 @@ fn read<'a>(mem: &'a [Vec<f64>], v: &View) -> &'a [f64] {
     &mem[v.base][span(v)]
 }
 
+/// A view's elements: in the memory when it is contiguous (the usual,
+/// large case of a matrix), else gathered into `buf`.
+fn read_or_gather<'a>(mem: &'a [Vec<f64>], v: &View, buf: &'a mut Vec<f64>) -> &'a [f64] {
+    match &v.layout {
+        Layout::Range { .. } => read(mem, v),
+        Layout::Index(_) => {
+            v.gather(mem, buf);
+            buf
+        }
+    }
+}
+
 /// Runs `f` with the bases `outs` taken out of `mem`: `f` reads the other
 /// bases from the memory and writes the taken ones; they go back after.
 fn with_taken<const N: usize, R>(
@@ -161,15 +173,7 @@ where
             let [ab, xb, yb] = buf;
             x.gather(mem, xb);
             y.gather(mem, yb);
-            // A is read in place when it is contiguous (the usual, large case).
-            let a_slice: &[f64] = match &a.layout {
-                Layout::Range { start, len } => &mem[a.base][*start..*start + *len],
-                Layout::Index(_) => {
-                    a.gather(mem, ab);
-                    &ab[..]
-                }
-            };
-            dot_inc(a_slice, xb, yb, *cols);
+            dot_inc(read_or_gather(mem, a, ab), xb, yb, *cols);
             y.scatter(mem, yb);
         }
         Op::BsrDotInc {
@@ -206,14 +210,8 @@ where
             let [ab, xb, yb, inc] = buf;
             x.gather(mem, xb);
             y.gather(mem, yb);
-            let a_slice: &[f64] = match &a.layout {
-                Layout::Range { start, len } => &mem[a.base][*start..*start + *len],
-                Layout::Index(_) => {
-                    a.gather(mem, ab);
-                    &ab[..]
-                }
-            };
-            bsr_inc(a_slice, xb, yb, *block, indices, indptr, inc);
+            let a = read_or_gather(mem, a, ab);
+            bsr_inc(a, xb, yb, *block, indices, indptr, inc);
             y.scatter(mem, yb);
         }
         Op::Neurons {
@@ -834,9 +832,10 @@ fn dot_inc(a: &[f64], x: &[f64], y: &mut [f64], cols: Option<usize>) {
 }
 
 /// `y += B x` for the block-sparse `B` of `a` (`blocks x rows x cols`),
-/// `indices` and `indptr`: as SciPy's `bsr_matrix.dot`, the product is
-/// summed into `inc` (zeroed) block by block, then added to `y`; with at
-/// most one block a block row, each element is added to `y` as it is made.
+/// `indices` and `indptr`: as SciPy's `bsr_matrix.dot`, each block row of
+/// the product is summed from zero block by block, then added to `y`. A
+/// row of one block is that block's product, added as it is made; a row of
+/// several is summed in `inc` first.
 fn bsr_inc(
     a: &[f64],
     x: &[f64],
@@ -846,41 +845,32 @@ fn bsr_inc(
     indptr: &[usize],
     inc: &mut Vec<f64>,
 ) {
-    if indptr.windows(2).all(|w| w[1] - w[0] <= 1) {
-        // At most one block a block row (Nengo's optimizer makes block
-        // diagonals): each element of the product is one sum from zero, so
-        // it is added to y directly (`0.0 +` keeps SciPy's bits for -0).
-        for (i, w) in indptr.windows(2).enumerate() {
-            let out = &mut y[i * rows..(i + 1) * rows];
-            if w[0] == w[1] || cols == 0 {
-                out.iter_mut().for_each(|o| *o += 0.0);
-            } else {
-                let k = w[0];
-                block_inc(
-                    &a[k * rows * cols..(k + 1) * rows * cols],
-                    &x[indices[k] * cols..(indices[k] + 1) * cols],
-                    out,
-                    cols,
-                );
-            }
-        }
-        return;
-    }
-    inc.clear();
-    inc.resize(y.len(), 0.0);
-    if rows > 0 && cols > 0 {
-        let size = rows * cols;
-        for (i, w) in indptr.windows(2).enumerate() {
-            let out = &mut inc[i * rows..(i + 1) * rows];
-            for k in w[0]..w[1] {
-                let blk = &a[k * size..(k + 1) * size];
-                let xb = &x[indices[k] * cols..(indices[k] + 1) * cols];
+    let size = rows * cols;
+    let block = |k: usize| {
+        let xb = &x[indices[k] * cols..(indices[k] + 1) * cols];
+        (&a[k * size..(k + 1) * size], xb)
+    };
+    for (i, w) in indptr.windows(2).enumerate() {
+        let out = &mut y[i * rows..(i + 1) * rows];
+        match (w[1] - w[0], cols) {
+            // No block, or blocks of no column: the product is zero.
+            (0, _) | (_, 0) => out.iter_mut().for_each(|o| *o += 0.0),
+            (1, _) => {
+                let (blk, xb) = block(w[0]);
                 block_inc(blk, xb, out, cols);
             }
+            _ => {
+                inc.clear();
+                inc.resize(rows, 0.0);
+                for k in w[0]..w[1] {
+                    let (blk, xb) = block(k);
+                    block_inc(blk, xb, inc, cols);
+                }
+                for (o, d) in out.iter_mut().zip(inc.iter()) {
+                    *o += d;
+                }
+            }
         }
-    }
-    for (yv, d) in y.iter_mut().zip(inc.iter()) {
-        *yv += d;
     }
 }
 

@@ -481,7 +481,7 @@ enum Op {
         indices: Vec<usize>,
         indptr: Vec<usize>,
         inplace: bool,
-        /// Gathered A, x, y; the product before it is added to y.
+        /// Gathered A, x, y; a block row's sum of several blocks.
         buf: [Vec<f64>; 4],
     },
     Neurons {
