@@ -8,8 +8,9 @@ LIF ensembles of `--neurons` neurons in a chain (Nengo defaults, LstsqL2
 decoders), the turn function -x into a pivot node, probed through a 10 ms
 lowpass. The script asserts that both simulators give the same probe data
 (decoded values within 1e-6, spikes identical), prints the run phase of
-each (build excluded, best of `--repeats`) and their ratio, and draws both
-pivots (`--out DIR`).
+each (build excluded, best of `--repeats`, wall and CPU time) and their
+ratio, ours on `--threads` threads (default: the usable cores) and on one
+(the same bits, asserted), and draws both pivots (`--out DIR`).
 
     python examples/python/escape_nengo.py --neurons 100 --out out/python
 
@@ -61,17 +62,23 @@ def build(n, hold, seed=0, reg=0.1):
     return net, probes
 
 
-def run(cls, net, probes, duration, repeats, seed):
-    with cls(net, seed=seed, progress_bar=False) as sim:
-        best = float("inf")
+def run(cls, net, probes, duration, repeats, seed, **kwargs):
+    """The best run's wall and CPU time (every thread of the process), the
+    probe data, the time axis and the built model. `net` is a network to
+    build or a model built (and optimized) by an earlier call."""
+    if isinstance(net, nengo.builder.Model):
+        kwargs.update(model=net, optimize=False)
+        net = None
+    with cls(net, seed=seed, progress_bar=False, **kwargs) as sim:
+        best = (float("inf"), float("inf"))
         for _ in range(repeats):
             sim.reset()
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             sim.run(duration, progress_bar=False)
-            best = min(best, time.perf_counter() - t0)
+            best = min(best, (time.perf_counter() - t0, time.process_time() - c0))
         data = {k: sim.data[p].copy() for k, p in probes.items()}
         t = sim.trange()
-    return best, data, t
+    return best, data, t, sim.model
 
 
 def main():
@@ -83,20 +90,36 @@ def main():
     ap.add_argument("--out", type=Path, default=None, help="directory for the figure")
     ap.add_argument("--without-scipy", action="store_true",
                     help="run as if SciPy were not installed (no BsrDotInc operators)")
+    ap.add_argument("--threads", type=int, default=None,
+                    help="pyhexapod.nengo.Simulator's threads (default: the usable cores); "
+                    "it also runs on 1 thread for comparison")
     args = ap.parse_args()
     if args.neurons < 1 or args.hold <= 0 or args.repeats < 1:
         ap.error("--neurons and --repeats must be >= 1, --hold > 0")
+    if args.threads is not None and args.threads < 1:
+        ap.error("--threads must be >= 1")
 
     net, probes = build(args.neurons, args.hold, args.seed)
     duration = args.hold * len(strikes_deg())
-    ref_s, ref, t = run(nengo.Simulator, net, probes, duration, args.repeats, args.seed + 1)
-    our_s, ours, _ = run(hxn.Simulator, net, probes, duration, args.repeats, args.seed + 1)
+    seed = args.seed + 1
+    # Nengo builds and optimizes the model once; every simulator runs it.
+    (ref_s, ref_cpu), ref, t, model = run(
+        nengo.Simulator, net, probes, duration, args.repeats, seed
+    )
+    (our_s, our_cpu), ours, _, _ = run(
+        hxn.Simulator, model, probes, duration, args.repeats, seed, threads=args.threads
+    )
+    (one_s, one_cpu), one, _, _ = run(
+        hxn.Simulator, model, probes, duration, args.repeats, seed, threads=1
+    )
 
     for k in ("pivot", "stage0"):
         diff = float(np.max(np.abs(ours[k] - ref[k])))
         assert diff <= 1e-6, f"{k}: max abs difference {diff:.3g} > 1e-6"
     same_spikes = bool(np.array_equal(ours["spikes3"], ref["spikes3"]))
     assert same_spikes, "spikes of the last stage differ"
+    for k in probes:
+        assert np.array_equal(one[k], ours[k]), f"{k}: 1 thread and {args.threads} differ"
     result = {
         "neurons_per_stage": args.neurons,
         "simulated_s": duration,
@@ -104,9 +127,14 @@ def main():
         "scipy": not args.without_scipy,
         "max_abs_diff_pivot": float(np.max(np.abs(ours["pivot"] - ref["pivot"]))),
         "same_spikes": same_spikes,
+        "threads": args.threads or hxn._usable_cores(),
         "nengo_run_s": ref_s,
+        "nengo_run_cpu_s": ref_cpu,
         "pyhexapod_run_s": our_s,
+        "pyhexapod_run_cpu_s": our_cpu,
         "speedup": ref_s / our_s,
+        "pyhexapod_1_thread_run_s": one_s,
+        "speedup_1_thread": ref_s / one_s,
     }
     print(json.dumps(result))
 

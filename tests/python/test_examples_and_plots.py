@@ -69,6 +69,10 @@ def test_plot_inputs_are_checked(tmp_path):
          ["escape_nengo.png"]),
         ("escape_nengo.py",
          ["--neurons", "50", "--hold", "0.05", "--repeats", "1", "--without-scipy"], []),
+        # Populations split over two threads (the script asserts the same
+        # probe data as on one thread and as Nengo's).
+        ("escape_nengo.py",
+         ["--neurons", "2100", "--hold", "0.01", "--repeats", "1", "--threads", "2"], []),
     ],
 )
 def test_examples_run(tmp_path, script, args, outputs):

@@ -344,3 +344,47 @@ def test_block_sparse_product_scipy_refuses_runs_as_nengos_step():
                 sim.run_steps(1)
             errors.append(str(e.value))
     assert errors[0] == errors[1]
+
+
+def test_threads_split_large_populations_with_the_same_bits():
+    # 6000 neurons: two parts on 2 threads, three on 3 (the smallest part is
+    # 2048 neurons), LIF and SpikingRectifiedLinear (voltage, no refractory
+    # time). The spikes and voltages are those of one thread and of Nengo.
+    with nengo.Network(seed=4) as net:
+        stim = nengo.Node(lambda t: np.sin(6 * t))
+        probes = []
+        for neuron_type in (nengo.LIF(), nengo.SpikingRectifiedLinear()):
+            ens = nengo.Ensemble(6000, 1, neuron_type=neuron_type)
+            nengo.Connection(stim, ens)
+            probes += [nengo.Probe(ens.neurons), nengo.Probe(ens.neurons, "voltage")]
+            probes.append(nengo.Probe(ens, synapse=0.01))
+    data = {}
+    for threads in (1, 2, 3):
+        with hxn.Simulator(net, seed=5, progress_bar=False, threads=threads) as sim:
+            assert sim.threads == threads and sim._program.threads == threads
+            sim.run(0.1)
+            data[threads] = [sim.data[p].copy() for p in probes]
+    with nengo.Simulator(net, seed=5, progress_bar=False) as ref:
+        ref.run(0.1)
+        want = [ref.data[p] for p in probes]
+    assert want[0].sum() > 0 and want[3].sum() > 0
+    for threads in (2, 3):
+        for got, one in zip(data[threads], data[1]):
+            np.testing.assert_array_equal(got, one)
+    for k in (0, 3):
+        np.testing.assert_array_equal(data[2][k], want[k])
+    for k in (1, 2, 4, 5):
+        np.testing.assert_allclose(data[2][k], want[k], rtol=0, atol=TOL)
+
+
+def test_threads_default_and_bad_values():
+    with nengo.Network(seed=1) as net:
+        nengo.Ensemble(10, 1)
+    with hxn.Simulator(net, progress_bar=False) as sim:
+        import os
+
+        assert sim.threads == len(os.sched_getaffinity(0))
+        assert sim._program.threads == sim.threads
+    for bad in (0, -1, 1.5, True, "2"):
+        with pytest.raises(nengo.exceptions.ValidationError, match="threads"):
+            hxn.Simulator(net, progress_bar=False, threads=bad)

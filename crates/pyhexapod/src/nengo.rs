@@ -321,6 +321,17 @@ impl PyNengoProgram {
         Ok(PyArray1::from_vec(py, d))
     }
 
+    /// Lets a large population's step run on up to `threads` threads.
+    fn set_threads(&mut self, threads: usize) -> PyResult<()> {
+        self.inner.set_threads(threads).map_err(errors::snn)
+    }
+
+    /// The most threads a step runs on.
+    #[getter]
+    fn threads(&self) -> usize {
+        self.inner.threads()
+    }
+
     /// Bases back to their initial values, probe data dropped.
     fn reset(&mut self) {
         self.inner.reset();

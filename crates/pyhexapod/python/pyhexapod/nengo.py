@@ -19,6 +19,9 @@ writes copied back after it.
 Nengo is an optional dependency: ``pip install pyhexapod[nengo]``.
 """
 
+import numbers
+import os
+
 import numpy as np
 
 try:
@@ -158,18 +161,46 @@ def _index(sl, sig):
     return [int(i) for i in a.ravel()]
 
 
+def _usable_cores():
+    """The cores this process may run on (its affinity where the OS has one)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:
+        return max(1, os.cpu_count() or 1)
+
+
 class Simulator(nengo.Simulator):
     """``nengo.Simulator`` with the operators executed in Rust (``snn::program``).
 
-    Same parameters and attributes as ``nengo.Simulator``. ``native_ops`` and
-    ``host_ops`` count the operators of each kind (``host_op_types`` names
-    the ones that run in Python).
+    Same parameters and attributes as ``nengo.Simulator``, and ``threads``:
+    the most threads a step runs on (``None``, the default: the cores this
+    process may use; ``1``: the calling thread only, as when several
+    simulations run in parallel). A neuron population of a few thousand
+    neurons or more is split over them (the results are the same bits on
+    any number); a helper thread spins for 2 ms after each part before it
+    sleeps. ``native_ops`` and ``host_ops`` count the operators of each kind
+    (``host_op_types`` names the ones that run in Python).
     """
 
     def __init__(
-        self, network, dt=0.001, seed=None, model=None, progress_bar=True, optimize=True
+        self,
+        network,
+        dt=0.001,
+        seed=None,
+        model=None,
+        progress_bar=True,
+        optimize=True,
+        threads=None,
     ):
         self._program = None
+        if threads is None:
+            threads = _usable_cores()
+        elif isinstance(threads, bool) or not isinstance(threads, numbers.Integral) or threads < 1:
+            self.closed = True  # as Nengo's constructor starts (nothing to close)
+            raise nengo.exceptions.ValidationError(
+                f"must be an integer >= 1 or None, got {threads!r}", attr="threads", obj=self
+            )
+        self.threads = int(threads)
         super().__init__(
             network, dt=dt, seed=seed, model=model, progress_bar=progress_bar, optimize=optimize
         )
@@ -261,6 +292,7 @@ class Simulator(nengo.Simulator):
             )
         except SnnError as e:
             raise BuildError(f"pyhexapod.nengo: {e}") from e
+        self._program.set_threads(self.threads)
         # Python nodes: their function is called from Rust directly.
         for k, op in pyfuncs:
             self._program.set_pyfunc(

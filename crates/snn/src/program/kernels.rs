@@ -8,6 +8,7 @@
 //! the results, so views of one base may overlap without aliasing trouble.
 //! Both paths do the same arithmetic in the same order.
 
+use super::team::Team;
 use super::{FilterKind, HostIo, Layout, NeuronKind, Op, View, WriteMode};
 
 /// The elements of a contiguous view.
@@ -55,6 +56,7 @@ use wide::f64x4;
 pub(super) fn run<H>(
     op: &mut Op,
     mem: &mut [Vec<f64>],
+    team: &mut Team,
     dt: f64,
     k: usize,
     step_no: u64,
@@ -232,12 +234,22 @@ where
                 (Some(vv), Some(rv)) => {
                     with_taken(mem, [out.base, vv.base, rv.base], |mem, [o, v, r]| {
                         let (v, r) = (&mut v[span(vv)], &mut r[span(rv)]);
-                        neurons(kind, dt, read(mem, j), &mut o[span(out)], v, r, scratch)
+                        population(
+                            team,
+                            kind,
+                            dt,
+                            read(mem, j),
+                            &mut o[span(out)],
+                            v,
+                            r,
+                            scratch,
+                        )
                     })
                 }
                 (Some(vv), None) => with_taken(mem, [out.base, vv.base], |mem, [o, v]| {
                     let v = &mut v[span(vv)];
-                    neurons(
+                    population(
+                        team,
                         kind,
                         dt,
                         read(mem, j),
@@ -249,7 +261,7 @@ where
                 }),
                 _ => with_taken(mem, [out.base], |mem, [o]| {
                     let o = &mut o[span(out)];
-                    neurons(kind, dt, read(mem, j), o, &mut [], &mut [], scratch)
+                    population(team, kind, dt, read(mem, j), o, &mut [], &mut [], scratch)
                 }),
             }
         }
@@ -276,7 +288,7 @@ where
             if let Some(r) = refractory {
                 r.gather(mem, rb);
             }
-            neurons(*kind, dt, jb, ob, vb, rb, scratch);
+            population(team, *kind, dt, jb, ob, vb, rb, scratch);
             output.scatter(mem, ob);
             if let Some(v) = voltage {
                 v.scatter(mem, vb);
@@ -359,6 +371,78 @@ fn nan_current(op: usize, step: u64) -> SnnError {
         op,
         step,
     }
+}
+
+/// The neurons of a part of a population, about: a part is some
+/// microseconds of work, so a thread's taking it (an atomic increment) and
+/// the slower thread's last part are small against it.
+const PART: usize = 1024;
+
+/// How many parts a population of `n` neurons is split into on a team of
+/// `threads`: one on one thread.
+pub(super) fn parts(n: usize, threads: usize) -> usize {
+    if threads == 1 { 1 } else { (n / PART).max(1) }
+}
+
+/// A population's step on `team`: split into [`parts`] of whole cache lines
+/// (8 neurons), each stepped by [`neurons`] (every neuron's step depends on
+/// that neuron alone, so the split changes no bit).
+#[allow(clippy::too_many_arguments)]
+fn population(
+    team: &mut Team,
+    kind: NeuronKind,
+    dt: f64,
+    j: &[f64],
+    out: &mut [f64],
+    v: &mut [f64],
+    r: &mut [f64],
+    scratch: &mut Vec<Scratch>,
+) {
+    let n = j.len();
+    let parts = parts(n, team.threads());
+    if scratch.len() < parts {
+        scratch.resize_with(parts, Default::default);
+    }
+    if parts == 1 {
+        return neurons(kind, dt, j, out, v, r, &mut scratch[0]);
+    }
+    /// The first `m` of `x` (empty if `x` is), `x` left with the rest.
+    fn head<'a>(x: &mut &'a mut [f64], m: usize) -> &'a mut [f64] {
+        if x.is_empty() {
+            return &mut [];
+        }
+        let (h, t) = std::mem::take(x).split_at_mut(m);
+        *x = t;
+        h
+    }
+    struct Part<'a> {
+        j: &'a [f64],
+        out: &'a mut [f64],
+        v: &'a mut [f64],
+        r: &'a mut [f64],
+        scratch: &'a mut Scratch,
+    }
+    let size = n.div_ceil(parts).next_multiple_of(8);
+    let (mut j, mut out, mut v, mut r) = (j, &mut out[..n], v, r);
+    let mut items = Vec::with_capacity(parts);
+    for scratch in scratch.iter_mut() {
+        if j.is_empty() {
+            break;
+        }
+        let m = size.min(j.len());
+        let (jh, jt) = j.split_at(m);
+        j = jt;
+        items.push(Part {
+            j: jh,
+            out: head(&mut out, m),
+            v: head(&mut v, m),
+            r: head(&mut r, m),
+            scratch,
+        });
+    }
+    team.for_each(&mut items, &|p: &mut Part| {
+        neurons(kind, dt, p.j, p.out, p.v, p.r, p.scratch)
+    });
 }
 
 /// One step of a population; `v` and `r` are empty for models without them.

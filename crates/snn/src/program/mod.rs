@@ -25,6 +25,7 @@
 //! [`Program::new`], never a panic while running.
 
 mod kernels;
+mod team;
 
 use crate::error::SnnError;
 
@@ -492,7 +493,8 @@ enum Op {
         refractory: Option<View>,
         inplace: bool,
         buf: [Vec<f64>; 4],
-        scratch: kernels::Scratch,
+        /// One per part of the population ([`kernels::parts`]).
+        scratch: Vec<kernels::Scratch>,
     },
     LinearFilter {
         input: View,
@@ -523,6 +525,7 @@ pub struct Program {
     probe_data: Vec<Vec<f64>>,
     step: View,
     host_ops: usize,
+    team: team::Team,
 }
 
 fn bad(op: impl Into<String>, problem: impl Into<String>) -> SnnError {
@@ -1081,7 +1084,31 @@ impl Program {
             step,
             bases,
             host_ops,
+            team: team::Team::new(1),
         })
+    }
+
+    /// Lets a large neuron population's step run on up to `threads` threads
+    /// (the caller's and `threads - 1` helpers, started on first use, which
+    /// spin for 2 ms after each part before they sleep). The results are
+    /// the same bits on any number of threads. 1, the default, runs
+    /// everything on the caller's thread; 0 is an error.
+    pub fn set_threads(&mut self, threads: usize) -> Result<(), SnnError> {
+        if threads == 0 {
+            return Err(SnnError::ZeroCount {
+                what: "threads",
+                value: 0,
+            });
+        }
+        if threads != self.team.threads() {
+            self.team = team::Team::new(threads);
+        }
+        Ok(())
+    }
+
+    /// The most threads a step runs on ([`Program::set_threads`]).
+    pub fn threads(&self) -> usize {
+        self.team.threads()
     }
 
     /// The time step in seconds.
@@ -1207,7 +1234,7 @@ impl Program {
         let dt = self.dt;
         let step_no = self.n_steps() as u64 + 1;
         for (k, op) in self.ops.iter_mut().enumerate() {
-            kernels::run(op, &mut self.mem, dt, k, step_no, host)?;
+            kernels::run(op, &mut self.mem, &mut self.team, dt, k, step_no, host)?;
         }
         let n = self.n_steps();
         for ((view, period), data) in self.probes.iter().zip(&mut self.probe_data) {

@@ -713,6 +713,52 @@ fn malformed_programs_are_typed_errors() {
 }
 
 #[test]
+fn populations_are_split_in_parts_of_about_1024_neurons_on_threads() {
+    assert_eq!(kernels::parts(2047, 8), 1);
+    assert_eq!(kernels::parts(2048, 2), 2);
+    assert_eq!(kernels::parts(100_000, 1), 1);
+    assert_eq!(kernels::parts(10_003, 2), 9);
+}
+
+#[test]
+fn a_population_on_several_threads_is_the_same_bits() {
+    // 10,003 neurons (nine parts on more than one thread, the last one short
+    // and not a multiple of 8, dealt out to 2, 3 or 4 threads): in place and
+    // gathered.
+    let (spec, _) = lif_population(10_003, -0.5, 0.02);
+    let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    for spec in [spec.clone(), packed(&spec)] {
+        let mut runs = Vec::new();
+        for threads in 1..=4 {
+            let mut p = Program::new(spec.clone()).expect("valid program");
+            p.set_threads(threads).expect("threads >= 1");
+            assert_eq!(p.threads(), threads);
+            p.run_steps(60, no_host).expect("runs");
+            let state: Vec<_> = (0..p.n_bases()).map(|b| bits(p.base(b).unwrap())).collect();
+            runs.push((state, bits(p.probe_data(0).unwrap())));
+        }
+        assert!(runs[0].1.iter().filter(|&&s| s != 0).count() > 10_000);
+        for run in &runs[1..] {
+            assert!(run == &runs[0]);
+        }
+    }
+}
+
+#[test]
+fn zero_threads_is_a_typed_error() {
+    let (spec, _) = lif_population(8, 0.0, 0.02);
+    let mut p = Program::new(spec).expect("valid program");
+    assert!(matches!(
+        p.set_threads(0),
+        Err(SnnError::ZeroCount {
+            what: "threads",
+            ..
+        })
+    ));
+    assert_eq!(p.threads(), 1);
+}
+
+#[test]
 fn set_base_checks_the_length() {
     let mut p = Program::new(program(vec![base(&[0.0; 2])], vec![], vec![])).unwrap();
     p.set_base(2, &[1.0, 2.0]).unwrap();
