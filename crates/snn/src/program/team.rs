@@ -190,6 +190,8 @@ fn helper_loop(slot: &Slot) {
 pub(super) struct Team {
     threads: usize,
     helpers: Vec<Helper>,
+    /// The process that started the helpers (a forked child has none).
+    pid: u32,
 }
 
 impl Team {
@@ -199,6 +201,7 @@ impl Team {
         Team {
             threads: threads.max(1),
             helpers: Vec::new(),
+            pid: std::process::id(),
         }
     }
 
@@ -221,7 +224,11 @@ impl Team {
             let spawned = thread::Builder::new()
                 .name(format!("snn-helper-{}", self.helpers.len() + 1))
                 .spawn(move || helper_loop(&theirs));
-            let Ok(handle) = spawned else { return };
+            let Ok(handle) = spawned else {
+                // No more threads: run on those there are from now on.
+                self.threads = self.helpers.len() + 1;
+                return;
+            };
             self.helpers.push(Helper {
                 slot,
                 thread: handle.thread().clone(),
@@ -236,7 +243,9 @@ impl Team {
     /// finished or been given up.
     pub(super) fn for_each<C: Send, F: Fn(&mut C) + Sync>(&mut self, items: &mut [C], f: &F) {
         let n = items.len();
-        if n == 0 {
+        // One thread, or more items than a range's 32 bits count: no helper.
+        if self.threads == 1 || n > u32::MAX as usize {
+            items.iter_mut().for_each(f);
             return;
         }
         self.grow((n - 1).min(self.threads - 1));
@@ -259,6 +268,9 @@ impl Team {
         // SAFETY: `work` outlives every helper's use of it (waited for below).
         let mine = catch_unwind(AssertUnwindSafe(|| unsafe { work.take_all(0) }));
         let mut panic = mine.err();
+        // Payloads past the first are dropped after every helper is done
+        // (a payload's drop may panic, and nothing may unwind before then).
+        let mut spare = Vec::new();
         for h in helpers {
             let slot = &h.slot;
             if slot
@@ -282,10 +294,14 @@ impl Team {
             }
             // SAFETY: DONE hands the slot back to the caller.
             if let Some(p) = unsafe { (*slot.panic.get()).take() } {
-                panic.get_or_insert(p);
+                match panic {
+                    None => panic = Some(p),
+                    Some(_) => spare.push(p),
+                }
             }
             slot.state.store(IDLE, SeqCst);
         }
+        drop(spare);
         if let Some(p) = panic {
             resume_unwind(p);
         }
@@ -297,6 +313,10 @@ impl Drop for Team {
         for h in &self.helpers {
             h.slot.quit.store(true, SeqCst);
             h.thread.unpark();
+        }
+        // In a forked child the helpers do not exist: nothing to join.
+        if std::process::id() != self.pid {
+            return;
         }
         for h in &mut self.helpers {
             if let Some(handle) = h.handle.take() {
