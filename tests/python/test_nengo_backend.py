@@ -388,3 +388,75 @@ def test_threads_default_and_bad_values():
     for bad in (0, -1, 1.5, True, "2"):
         with pytest.raises(nengo.exceptions.ValidationError, match="threads"):
             hxn.Simulator(net, progress_bar=False, threads=bad)
+
+
+def test_a_forked_child_runs_on_its_own_thread_and_closes():
+    # After a run on two threads the helper exists in the parent only; a
+    # forked child runs the same steps on its one thread (same data as the
+    # parent's) and drops its simulator without waiting for that helper.
+    import os
+    import sys
+    import time
+
+    with nengo.Network(seed=2) as net:
+        stim = nengo.Node(lambda t: np.sin(6 * t))
+        ens = nengo.Ensemble(4200, 1)
+        nengo.Connection(stim, ens)
+        p = nengo.Probe(ens.neurons)
+    sim = hxn.Simulator(net, seed=3, progress_bar=False, threads=2)
+    sim.run(0.02)
+    pid = os.fork()
+    if pid == 0:  # the child: exit 0 when its steps are the parent's
+        code = 1
+        try:
+            sim.run(0.02)
+            child = sim.data[p].copy()
+            program = sim._program
+            sim.close()
+            assert sim._program is None
+            assert sys.getrefcount(program) == 2  # this name and the call's
+            raised = []  # a panic while the program is dropped is unraisable
+            sys.unraisablehook = raised.append
+            del program  # the Rust program and its team dropped here
+            assert not raised, raised[0].exc_value
+            np.save(f"/tmp/pyhexapod-fork-{os.getppid()}.npy", child)
+            code = 0
+        finally:
+            os._exit(code)
+    sim.run(0.02)
+    parent = sim.data[p].copy()
+    sim.close()
+    deadline = time.monotonic() + 120
+    while True:
+        done, status = os.waitpid(pid, os.WNOHANG)
+        if done:
+            break
+        if time.monotonic() > deadline:
+            os.kill(pid, 9)
+            pytest.fail("the forked child hangs")
+        time.sleep(0.05)
+    assert os.waitstatus_to_exitcode(status) == 0
+    path = f"/tmp/pyhexapod-fork-{os.getpid()}.npy"
+    child = np.load(path)
+    os.remove(path)
+    assert parent.sum() > 0
+    np.testing.assert_array_equal(child, parent)
+
+
+def test_a_simulator_and_its_program_are_freed():
+    # The program holds the simulator's `finish` and the simulator the
+    # program: Python's collector frees the cycle of an unclosed simulator.
+    import gc
+    import weakref
+
+    with nengo.Network(seed=1) as net:
+        ens = nengo.Ensemble(10, 1)
+        nengo.Connection(nengo.Node(lambda t: t), ens)
+    sim = hxn.Simulator(net, progress_bar=False)
+    sim.run(0.01)
+    assert sim._program.host_ops == 1
+    gone = weakref.ref(sim)
+    sim.closed = True  # no ResourceWarning from Nengo's __del__
+    del sim
+    gc.collect()
+    assert gone() is None

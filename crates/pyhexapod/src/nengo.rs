@@ -13,6 +13,7 @@ use pyo3::conversion::FromPyObjectOwned;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyList, PyTuple};
+use pyo3::{PyTraverseError, PyVisit};
 use snn::program::{
     BaseSpec, FilterKind, HostIo, NeuronKind, OpSpec, ProbeSpec, Program, ProgramSpec, ViewSpec,
     WriteMode,
@@ -330,6 +331,24 @@ impl PyNengoProgram {
     #[getter]
     fn threads(&self) -> usize {
         self.inner.threads()
+    }
+
+    /// The Python objects this program holds, for Python's garbage
+    /// collector (the simulator holds the program and the program the
+    /// simulator's `finish`: a cycle only the collector can free).
+    fn __traverse__(&self, visit: PyVisit<'_>) -> Result<(), PyTraverseError> {
+        for pf in self.pyfuncs.values() {
+            visit.call(&pf.f)?;
+        }
+        if let Some(f) = &self.finish {
+            visit.call(f)?;
+        }
+        Ok(())
+    }
+
+    fn __clear__(&mut self) {
+        self.pyfuncs.clear();
+        self.finish = None;
     }
 
     /// Bases back to their initial values, probe data dropped.

@@ -391,6 +391,12 @@ class Simulator(nengo.Simulator):
         self._program.reset()
         self._push()
 
+    def close(self):
+        """Close as ``nengo.Simulator.close``; the Rust program (its memory
+        and helper threads) is freed now, ``sim.data`` stays."""
+        super().close()
+        self._program = None
+
     def clear_probes(self):
         super().clear_probes()
         if getattr(self, "_program", None) is not None:
