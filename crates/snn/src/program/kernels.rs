@@ -230,38 +230,27 @@ where
                 return Err(nan_current(k, step_no));
             }
             let (kind, j, out) = (*kind, &*j, &*output);
+            // The population's step on views of the memory; `v` and `r`
+            // empty for models without them.
+            let mut step = |j: &[f64], o: &mut [f64], v: &mut [f64], r: &mut [f64]| {
+                population(team, kind, dt, j, o, v, r, scratch)
+            };
             match (voltage, refractory) {
                 (Some(vv), Some(rv)) => {
                     with_taken(mem, [out.base, vv.base, rv.base], |mem, [o, v, r]| {
-                        let (v, r) = (&mut v[span(vv)], &mut r[span(rv)]);
-                        population(
-                            team,
-                            kind,
-                            dt,
+                        step(
                             read(mem, j),
                             &mut o[span(out)],
-                            v,
-                            r,
-                            scratch,
+                            &mut v[span(vv)],
+                            &mut r[span(rv)],
                         )
                     })
                 }
                 (Some(vv), None) => with_taken(mem, [out.base, vv.base], |mem, [o, v]| {
-                    let v = &mut v[span(vv)];
-                    population(
-                        team,
-                        kind,
-                        dt,
-                        read(mem, j),
-                        &mut o[span(out)],
-                        v,
-                        &mut [],
-                        scratch,
-                    )
+                    step(read(mem, j), &mut o[span(out)], &mut v[span(vv)], &mut [])
                 }),
                 _ => with_taken(mem, [out.base], |mem, [o]| {
-                    let o = &mut o[span(out)];
-                    population(team, kind, dt, read(mem, j), o, &mut [], &mut [], scratch)
+                    step(read(mem, j), &mut o[span(out)], &mut [], &mut [])
                 }),
             }
         }
