@@ -91,12 +91,16 @@ where
         } => with_taken(mem, [dst.base], |mem, [d]| {
             let s = read(mem, src);
             let d = &mut d[span(dst)];
-            match (s.len() == 1 && d.len() != 1, *inc) {
-                (true, false) => d.fill(s[0]),
-                (true, true) => d.iter_mut().for_each(|d| *d += s[0]),
-                (false, false) => d.copy_from_slice(s),
-                (false, true) => d.iter_mut().zip(s).for_each(|(d, s)| *d += *s),
-            }
+            let (scalar, inc) = (s.len() == 1 && d.len() != 1, *inc);
+            rows(team, d, &|at, d| {
+                let s = if scalar { s } else { &s[at..at + d.len()] };
+                match (scalar, inc) {
+                    (true, false) => d.fill(s[0]),
+                    (true, true) => d.iter_mut().for_each(|d| *d += s[0]),
+                    (false, false) => d.copy_from_slice(s),
+                    (false, true) => d.iter_mut().zip(s).for_each(|(d, s)| *d += *s),
+                }
+            })
         }),
         Op::Copy {
             src,
@@ -167,7 +171,8 @@ where
             inplace: true,
             ..
         } => with_taken(mem, [y.base], |mem, [yv]| {
-            dot_inc(read(mem, a), read(mem, x), &mut yv[span(y)], *cols);
+            let (a, x, cols) = (read(mem, a), read(mem, x), *cols);
+            rows(team, &mut yv[span(y)], &|at, y| dot_inc(a, x, y, cols, at));
         }),
         Op::DotInc {
             a, x, y, cols, buf, ..
@@ -175,7 +180,7 @@ where
             let [ab, xb, yb] = buf;
             x.gather(mem, xb);
             y.gather(mem, yb);
-            dot_inc(read_or_gather(mem, a, ab), xb, yb, *cols);
+            dot_inc(read_or_gather(mem, a, ab), xb, yb, *cols, 0);
             y.scatter(mem, yb);
         }
         Op::BsrDotInc {
@@ -188,16 +193,17 @@ where
             inplace: true,
             buf,
         } => with_taken(mem, [y.base], |mem, [yv]| {
-            let inc = &mut buf[3];
-            bsr_inc(
-                read(mem, a),
-                read(mem, x),
-                &mut yv[span(y)],
-                *block,
-                indices,
-                indptr,
-                inc,
-            );
+            let (a, x, y, block) = (read(mem, a), read(mem, x), &mut yv[span(y)], *block);
+            if indptr.windows(2).all(|w| w[1] - w[0] <= 1) {
+                // Block rows of at most one block (the optimizer's block
+                // diagonals): each row of the product is one row's dot, so
+                // the rows split over the team with no scratch.
+                rows(team, y, &|at, y| {
+                    bsr_inc(a, x, y, at, block, indices, indptr, &mut Vec::new())
+                });
+            } else {
+                bsr_inc(a, x, y, 0, block, indices, indptr, &mut buf[3]);
+            }
         }),
         Op::BsrDotInc {
             a,
@@ -213,7 +219,7 @@ where
             x.gather(mem, xb);
             y.gather(mem, yb);
             let a = read_or_gather(mem, a, ab);
-            bsr_inc(a, xb, yb, *block, indices, indptr, inc);
+            bsr_inc(a, xb, yb, 0, *block, indices, indptr, inc);
             y.scatter(mem, yb);
         }
         Op::Neurons {
@@ -226,16 +232,13 @@ where
             scratch,
             ..
         } => {
-            if has_nan(read(mem, j)) {
-                return Err(nan_current(k, step_no));
-            }
             let (kind, j, out) = (*kind, &*j, &*output);
             // The population's step on views of the memory; `v` and `r`
             // empty for models without them.
             let mut step = |j: &[f64], o: &mut [f64], v: &mut [f64], r: &mut [f64]| {
                 population(team, kind, dt, j, o, v, r, scratch)
             };
-            match (voltage, refractory) {
+            let stepped = match (voltage, refractory) {
                 (Some(vv), Some(rv)) => {
                     with_taken(mem, [out.base, vv.base, rv.base], |mem, [o, v, r]| {
                         step(
@@ -252,7 +255,8 @@ where
                 _ => with_taken(mem, [out.base], |mem, [o]| {
                     step(read(mem, j), &mut o[span(out)], &mut [], &mut [])
                 }),
-            }
+            };
+            stepped.map_err(|_| nan_current(k, step_no))?;
         }
         Op::Neurons {
             kind,
@@ -266,9 +270,6 @@ where
         } => {
             let [jb, ob, vb, rb] = buf;
             j.gather(mem, jb);
-            if has_nan(jb) {
-                return Err(nan_current(k, step_no));
-            }
             ob.clear();
             ob.resize(jb.len(), 0.0);
             if let Some(v) = voltage {
@@ -277,7 +278,8 @@ where
             if let Some(r) = refractory {
                 r.gather(mem, rb);
             }
-            population(team, *kind, dt, jb, ob, vb, rb, scratch);
+            population(team, *kind, dt, jb, ob, vb, rb, scratch)
+                .map_err(|_| nan_current(k, step_no))?;
             output.scatter(mem, ob);
             if let Some(v) = voltage {
                 v.scatter(mem, vb);
@@ -373,9 +375,31 @@ pub(super) fn parts(n: usize, threads: usize) -> usize {
     if threads == 1 { 1 } else { (n / PART).max(1) }
 }
 
+/// `f(at, part)` on the parts of `y` (rows `at..at + part.len()`) on
+/// `team`: [`parts`] of whole cache lines (8 rows). For an op whose rows
+/// are computed each on its own, so the split changes no bit.
+pub(super) fn rows(team: &mut Team, y: &mut [f64], f: &(impl Fn(usize, &mut [f64]) + Sync)) {
+    let n = y.len();
+    let parts = parts(n, team.threads());
+    if parts == 1 {
+        return f(0, y);
+    }
+    let size = n.div_ceil(parts).next_multiple_of(8);
+    let mut items: Vec<(usize, &mut [f64])> = y
+        .chunks_mut(size)
+        .enumerate()
+        .map(|(k, part)| (k * size, part))
+        .collect();
+    team.for_each(&mut items, &|(at, part): &mut (usize, &mut [f64])| {
+        f(*at, part)
+    });
+}
+
 /// A population's step on `team`: split into [`parts`] of whole cache lines
 /// (8 neurons), each stepped by [`neurons`] (every neuron's step depends on
-/// that neuron alone, so the split changes no bit).
+/// that neuron alone, so the split changes no bit). `Err` if an input
+/// current is NaN: the parts with one are not stepped, the others are (the
+/// step is left partly done, as on any error).
 #[allow(clippy::too_many_arguments)]
 fn population(
     team: &mut Team,
@@ -386,14 +410,18 @@ fn population(
     v: &mut [f64],
     r: &mut [f64],
     scratch: &mut Vec<Scratch>,
-) {
+) -> Result<(), NanCurrent> {
     let n = j.len();
     let parts = parts(n, team.threads());
     if scratch.len() < parts {
         scratch.resize_with(parts, Default::default);
     }
     if parts == 1 {
-        return neurons(kind, dt, j, out, v, r, &mut scratch[0]);
+        if has_nan(j) {
+            return Err(NanCurrent);
+        }
+        neurons(kind, dt, j, out, v, r, &mut scratch[0]);
+        return Ok(());
     }
     /// The first `m` of `x` (empty if `x` is), `x` left with the rest.
     fn head<'a>(x: &mut &'a mut [f64], m: usize) -> &'a mut [f64] {
@@ -410,6 +438,7 @@ fn population(
         v: &'a mut [f64],
         r: &'a mut [f64],
         scratch: &'a mut Scratch,
+        nan: bool,
     }
     let size = n.div_ceil(parts).next_multiple_of(8);
     let (mut j, mut out, mut v, mut r) = (j, &mut out[..n], v, r);
@@ -427,12 +456,23 @@ fn population(
             v: head(&mut v, m),
             r: head(&mut r, m),
             scratch,
+            nan: false,
         });
     }
     team.for_each(&mut items, &|p: &mut Part| {
-        neurons(kind, dt, p.j, p.out, p.v, p.r, p.scratch)
+        p.nan = has_nan(p.j);
+        if !p.nan {
+            neurons(kind, dt, p.j, p.out, p.v, p.r, p.scratch)
+        }
     });
+    if items.iter().any(|p| p.nan) {
+        return Err(NanCurrent);
+    }
+    Ok(())
 }
+
+/// A NaN among a population's input currents.
+struct NanCurrent;
 
 /// One step of a population; `v` and `r` are empty for models without them.
 fn neurons(
@@ -563,22 +603,27 @@ fn lif(
         marked,
         idx,
     } = scratch;
-    v0.clear();
-    v0.extend_from_slice(v);
-    r0.clear();
-    r0.extend_from_slice(r);
+    // Room for the state before the step, saved by the first pass as it
+    // reads it (grown once; every entry is written before it is read).
+    if v0.len() < n {
+        v0.resize(n, 0.0);
+        r0.resize(n, 0.0);
+    }
     // Whole words of eight marks (the tail stays 0).
     marked.resize(n.div_ceil(8) * 8, 0);
     // Slices of one length, so the loop has no bounds checks and vectorises.
-    let (v0, r0, min_v) = (&v0[..n], &r0[..n], p.min_voltage);
+    let (v0, r0, min_v) = (&mut v0[..n], &mut r0[..n], p.min_voltage);
     let marks = &mut marked[..n];
     for i in 0..n {
-        let ref_t = r0[i] - dt;
+        let (vi, ri) = (v[i], r[i]);
+        v0[i] = vi;
+        r0[i] = ri;
+        let ref_t = ri - dt;
         let left = dt - ref_t;
         // clip(left, 0, dt) is dt or 0 unless the period ends within the step.
         let is_whole = left >= dt;
         let e = if is_whole { whole } else { none };
-        let volt = v0[i] - (j[i] - v0[i]) * e;
+        let volt = vi - (j[i] - vi) * e;
         marks[i] = u8::from(!(is_whole || left <= 0.0) || volt > 1.0);
         v[i] = if volt < min_v { min_v } else { volt };
         r[i] = ref_t;
@@ -604,7 +649,7 @@ fn lif(
             }
         }
     }
-    let idx = &idx[..m];
+    let (idx, v0, r0) = (&idx[..m], &*v0, &*r0);
     if p.small {
         // Gathered four at a time and stepped in the lanes of an f64x4 with
         // no branch (four independent chains instead of one at a time).
@@ -873,17 +918,18 @@ fn elementwise(
     }
 }
 
-/// `y += dot(a, x)`: `a` a matrix of `cols` columns, or (`None`) one side a scalar.
-fn dot_inc(a: &[f64], x: &[f64], y: &mut [f64], cols: Option<usize>) {
+/// `y += dot(a, x)`: `a` a matrix of `cols` columns, or (`None`) one side a
+/// scalar; `y` is the product's rows from `at` on.
+fn dot_inc(a: &[f64], x: &[f64], y: &mut [f64], cols: Option<usize>, at: usize) {
     match cols {
         Some(1) => {
             let s = x[0];
-            for (yi, ai) in y.iter_mut().zip(a) {
+            for (yi, ai) in y.iter_mut().zip(&a[at..]) {
                 *yi += *ai * s;
             }
         }
         Some(n) if n > 0 => {
-            for (yi, row) in y.iter_mut().zip(a.chunks_exact(n)) {
+            for (yi, row) in y.iter_mut().zip(a[at * n..].chunks_exact(n)) {
                 *yi += dot(row, x);
             }
         }
@@ -891,12 +937,12 @@ fn dot_inc(a: &[f64], x: &[f64], y: &mut [f64], cols: Option<usize>) {
         None => {
             if a.len() == 1 {
                 let s = a[0];
-                for (yi, xi) in y.iter_mut().zip(x) {
+                for (yi, xi) in y.iter_mut().zip(&x[at..]) {
                     *yi += s * xi;
                 }
             } else {
                 let s = x[0];
-                for (yi, ai) in y.iter_mut().zip(a) {
+                for (yi, ai) in y.iter_mut().zip(&a[at..]) {
                     *yi += ai * s;
                 }
             }
@@ -908,35 +954,49 @@ fn dot_inc(a: &[f64], x: &[f64], y: &mut [f64], cols: Option<usize>) {
 /// `indices` and `indptr`: as SciPy's `bsr_matrix.dot`, each block row of
 /// the product is summed from zero block by block, then added to `y`. A
 /// row of one block is that block's product, added as it is made; a row of
-/// several is summed in `inc` first.
+/// several is summed in `inc` first. `y` is the product's rows from `at`
+/// on (any rows: a row's sum is the same whichever rows are computed with
+/// it).
+#[allow(clippy::too_many_arguments)]
 fn bsr_inc(
     a: &[f64],
     x: &[f64],
     y: &mut [f64],
+    at: usize,
     [rows, cols]: [usize; 2],
     indices: &[usize],
     indptr: &[usize],
     inc: &mut Vec<f64>,
 ) {
+    if rows == 0 {
+        return;
+    }
     let size = rows * cols;
-    let block = |k: usize| {
+    // Rows `r0..r1` of block `k` and the part of `x` it multiplies.
+    let block = |k: usize, r0: usize, r1: usize| {
         let xb = &x[indices[k] * cols..(indices[k] + 1) * cols];
-        (&a[k * size..(k + 1) * size], xb)
+        (&a[k * size + r0 * cols..k * size + r1 * cols], xb)
     };
-    for (i, w) in indptr.windows(2).enumerate() {
-        let out = &mut y[i * rows..(i + 1) * rows];
-        match (w[1] - w[0], cols) {
+    let end = at + y.len();
+    let mut g = at;
+    while g < end {
+        // Rows `r0..r1` of block row `i`, at `y[g - at..]`.
+        let (i, r0) = (g / rows, g % rows);
+        let r1 = rows.min(r0 + (end - g));
+        let out = &mut y[g - at..g - at + (r1 - r0)];
+        let (b0, b1) = (indptr[i], indptr[i + 1]);
+        match (b1 - b0, cols) {
             // No block, or blocks of no column: the product is zero.
             (0, _) | (_, 0) => out.iter_mut().for_each(|o| *o += 0.0),
             (1, _) => {
-                let (blk, xb) = block(w[0]);
+                let (blk, xb) = block(b0, r0, r1);
                 block_inc(blk, xb, out, cols);
             }
             _ => {
                 inc.clear();
-                inc.resize(rows, 0.0);
-                for k in w[0]..w[1] {
-                    let (blk, xb) = block(k);
+                inc.resize(r1 - r0, 0.0);
+                for k in b0..b1 {
+                    let (blk, xb) = block(k, r0, r1);
                     block_inc(blk, xb, inc, cols);
                 }
                 for (o, d) in out.iter_mut().zip(inc.iter()) {
@@ -944,6 +1004,7 @@ fn bsr_inc(
                 }
             }
         }
+        g += r1 - r0;
     }
 }
 

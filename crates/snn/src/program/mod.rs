@@ -514,6 +514,48 @@ enum Op {
     },
 }
 
+/// A probe's samples, `buf[..len]`. The rest of `buf` is room, allocated
+/// zeroed and not yet written: the system maps its pages on their first
+/// write, not when they are allocated.
+#[derive(Debug, Clone, Default)]
+struct Samples {
+    buf: Vec<f64>,
+    len: usize,
+}
+
+impl Samples {
+    /// The most elements [`Program::run_steps`] allocates room for before a
+    /// run (1 GiB).
+    const UP_FRONT: usize = 1 << 27;
+
+    /// Room for `more` elements after the samples.
+    fn room(&mut self, more: usize) {
+        let need = self.len.saturating_add(more);
+        if need > self.buf.len() {
+            let mut buf = vec![0.0; need];
+            buf[..self.len].copy_from_slice(&self.buf[..self.len]);
+            self.buf = buf;
+        }
+    }
+
+    /// The next `n` elements, to be written (room doubles when it runs out).
+    fn next(&mut self, n: usize) -> &mut [f64] {
+        if self.len + n > self.buf.len() {
+            self.room(n.max(self.buf.len()));
+        }
+        self.len += n;
+        &mut self.buf[self.len - n..self.len]
+    }
+
+    /// The samples, taken (the room is dropped).
+    fn take(&mut self) -> Vec<f64> {
+        let mut buf = std::mem::take(&mut self.buf);
+        buf.truncate(std::mem::take(&mut self.len));
+        buf.shrink_to_fit();
+        buf
+    }
+}
+
 /// A compiled, runnable operator program with its signal memory and probe data.
 #[derive(Debug, Clone)]
 pub struct Program {
@@ -522,7 +564,7 @@ pub struct Program {
     mem: Vec<Vec<f64>>,
     ops: Vec<Op>,
     probes: Vec<(View, f64)>,
-    probe_data: Vec<Vec<f64>>,
+    probe_data: Vec<Samples>,
     step: View,
     host_ops: usize,
     team: team::Team,
@@ -1079,7 +1121,7 @@ impl Program {
             dt,
             mem,
             ops,
-            probe_data: vec![Vec::new(); probes.len()],
+            probe_data: vec![Samples::default(); probes.len()],
             probes,
             step,
             bases,
@@ -1165,7 +1207,7 @@ impl Program {
     /// Drops all recorded probe data.
     pub fn clear_probes(&mut self) {
         for d in &mut self.probe_data {
-            d.clear();
+            d.len = 0;
         }
     }
 
@@ -1178,7 +1220,7 @@ impl Program {
     pub fn probe_data(&self, p: usize) -> Result<&[f64], SnnError> {
         self.probe_data
             .get(p)
-            .map(Vec::as_slice)
+            .map(|d| &d.buf[..d.len])
             .ok_or(SnnError::UnknownId {
                 kind: "probe",
                 index: p,
@@ -1200,7 +1242,7 @@ impl Program {
     pub fn take_probe_data(&mut self, p: usize) -> Result<Vec<f64>, SnnError> {
         self.probe_data
             .get_mut(p)
-            .map(std::mem::take)
+            .map(Samples::take)
             .ok_or(SnnError::UnknownId {
                 kind: "probe",
                 index: p,
@@ -1215,11 +1257,11 @@ impl Program {
         H: FnMut(usize, &mut HostIo) -> Result<(), SnnError>,
     {
         // Room for every sample of this run up front (a probe that records
-        // each step otherwise grows its buffer by copies). Only a hint: a
-        // run too long to reserve for grows as it goes.
+        // each step otherwise grows its buffer by copies), up to
+        // `Samples::UP_FRONT`: a longer run grows as it goes.
         for ((view, period), data) in self.probes.iter().zip(&mut self.probe_data) {
             let samples = ((steps as f64 / period).ceil() as usize).saturating_add(1);
-            let _ = data.try_reserve(samples.saturating_mul(view.len()));
+            data.room(samples.saturating_mul(view.len()).min(Samples::UP_FRONT));
         }
         for _ in 0..steps {
             self.step_once(&mut host)?;
@@ -1241,11 +1283,22 @@ impl Program {
             // A period of one step samples every step (and skips the fmod).
             if *period == 1.0 || n % *period < 1.0 {
                 let b = &self.mem[view.base];
+                let d = data.next(view.len());
                 match &view.layout {
-                    Layout::Range { start, len } => {
-                        data.extend_from_slice(&b[*start..*start + *len])
+                    Layout::Range { start, .. } => {
+                        let b = &b[*start..];
+                        // A large probe is copied by the team: the first
+                        // write to each page of the samples maps it (about a
+                        // microsecond a page), on the thread that writes it.
+                        kernels::rows(&mut self.team, d, &|at, d| {
+                            d.copy_from_slice(&b[at..at + d.len()])
+                        });
                     }
-                    Layout::Index(ix) => data.extend(ix.iter().map(|&i| b[i])),
+                    Layout::Index(ix) => {
+                        for (d, &i) in d.iter_mut().zip(ix) {
+                            *d = b[i];
+                        }
+                    }
                 }
             }
         }

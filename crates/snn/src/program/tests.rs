@@ -744,6 +744,176 @@ fn a_population_on_several_threads_is_the_same_bits() {
     }
 }
 
+/// Values from a sine, so no two rows are alike.
+fn wave(n: usize, phase: f64) -> Vec<f64> {
+    (0..n).map(|k| (k as f64 * 0.37 + phase).sin()).collect()
+}
+
+#[test]
+fn large_row_ops_on_several_threads_are_the_same_bits() {
+    // Copies, matrix-vector products and block-sparse products of 2,000 to
+    // 3,001 rows (split over the threads; none a multiple of 8 rows but
+    // 2,800), each into a base of its own (in place) and through an index
+    // array (gathered, on the caller).
+    let n = 3001;
+    let bases = vec![
+        ro(&wave(n, 0.1)),           // 2: a vector
+        ro(&[0.75]),                 // 3: a scalar
+        ro(&wave(2500 * 3, 0.2)),    // 4: a 2500 x 3 matrix
+        ro(&wave(3, 0.3)),           // 5: its x
+        ro(&wave(4 * 700 * 2, 0.4)), // 6: four 700 x 2 blocks
+        ro(&wave(3 * 2, 0.5)),       // 7: their x (3 block columns)
+        base(&wave(n, 0.6)),         // 8..: the outputs
+        base(&wave(n, 0.7)),
+        base(&wave(2500, 0.8)),
+        base(&wave(2500, 0.9)),
+        base(&wave(n, 1.0)),
+        base(&wave(2500, 1.1)),
+        base(&wave(2600, 1.2)),
+        base(&wave(2600, 1.3)),
+        base(&wave(2800, 1.4)),
+        base(&wave(2000, 1.5)),
+    ];
+    let copy = |src: ViewSpec, dst: usize, len: usize, inc: bool| OpSpec::Copy {
+        src,
+        dst: ViewSpec::range(dst, 0, len),
+        src_index: None,
+        dst_index: None,
+        inc,
+    };
+    let ops = vec![
+        copy(ViewSpec::range(2, 0, n), 8, n, false),
+        copy(ViewSpec::range(2, 0, n), 9, n, true),
+        copy(ViewSpec::scalar(3, 0), 10, 2500, false),
+        copy(ViewSpec::scalar(3, 0), 11, 2500, true),
+        OpSpec::DotInc {
+            a: ViewSpec::dense(2, 0, &[n, 1]),
+            x: ViewSpec::range(3, 0, 1),
+            y: ViewSpec::range(12, 0, n),
+        },
+        OpSpec::DotInc {
+            a: ViewSpec::dense(4, 0, &[2500, 3]),
+            x: ViewSpec::range(5, 0, 3),
+            y: ViewSpec::range(13, 0, 2500),
+        },
+        OpSpec::DotInc {
+            a: ViewSpec::scalar(3, 0),
+            x: ViewSpec::range(2, 0, 2600),
+            y: ViewSpec::range(14, 0, 2600),
+        },
+        OpSpec::DotInc {
+            a: ViewSpec::range(2, 0, 2600),
+            x: ViewSpec::scalar(3, 0),
+            y: ViewSpec::range(15, 0, 2600),
+        },
+        // One block a block row (split), then two in the first block row
+        // (on the caller), 2,000 rows of 500.
+        OpSpec::BsrDotInc {
+            a: ViewSpec::dense(6, 0, &[4, 700, 2]),
+            x: ViewSpec::range(7, 0, 6),
+            y: ViewSpec::range(16, 0, 2800),
+            indices: vec![2, 0, 1, 2],
+            indptr: vec![0, 1, 2, 3, 4],
+        },
+        OpSpec::BsrDotInc {
+            a: ViewSpec::dense(6, 0, &[4, 500, 2]),
+            x: ViewSpec::range(7, 0, 6),
+            y: ViewSpec::range(17, 0, 2000),
+            indices: vec![2, 0, 1, 2],
+            indptr: vec![0, 2, 2, 3, 4],
+        },
+    ];
+    let spec = program(bases, ops, vec![]);
+    let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    for spec in [spec.clone(), packed(&spec)] {
+        let mut runs = Vec::new();
+        for threads in 1..=4 {
+            let mut p = Program::new(spec.clone()).expect("valid program");
+            p.set_threads(threads).expect("threads >= 1");
+            p.run_steps(3, no_host).expect("runs");
+            let state: Vec<_> = (0..p.n_bases()).map(|b| bits(p.base(b).unwrap())).collect();
+            runs.push(state);
+        }
+        for (t, run) in runs.iter().enumerate().skip(1) {
+            for (b, (got, want)) in run.iter().zip(&runs[0]).enumerate() {
+                assert!(got == want, "base {b} on {} threads differs", t + 1);
+            }
+        }
+    }
+}
+
+#[test]
+fn a_nan_current_in_a_split_population_is_a_typed_error() {
+    // One NaN among 5,000 neurons (in the fourth of four parts), on 1 and 2
+    // threads.
+    for threads in [1, 2] {
+        let (spec, mut j) = lif_population(5000, 0.0, 0.02);
+        let mut p = Program::new(spec).expect("valid program");
+        p.set_threads(threads).expect("threads >= 1");
+        j[4000] = f64::NAN;
+        p.set_base(2, &j).expect("same length");
+        assert_eq!(
+            p.run_steps(1, no_host).unwrap_err(),
+            SnnError::NonFiniteState {
+                what: "neuron input current",
+                op: 1,
+                step: 1
+            }
+        );
+    }
+}
+
+#[test]
+fn probe_samples_grow_and_keep_their_values() {
+    // From no room (each step's room doubles it), then room made ahead.
+    let mut s = Samples::default();
+    for k in 0..5 {
+        s.next(3).copy_from_slice(&[k as f64; 3]);
+    }
+    s.room(2);
+    s.next(2).copy_from_slice(&[9.0, 9.0]);
+    let want: Vec<f64> = (0..5)
+        .flat_map(|k| [k as f64; 3])
+        .chain([9.0, 9.0])
+        .collect();
+    assert_eq!(s.take(), want);
+    assert!(s.take().is_empty());
+    s.next(1)[0] = 7.0;
+    assert_eq!(s.take(), [7.0]);
+}
+
+#[test]
+fn voltages_set_above_one_take_libms_log1p_in_the_small_path() {
+    // tau_rc 0.02 (the small-argument path), J = 2. Voltages set above 1
+    // from outside spike with an overshoot (v - 1) / (J - 1) > SMALL, which
+    // log1p_small does not cover: those lanes must be Nengo's step exactly.
+    // They are mixed in groups of four with a spike the small path takes
+    // (0.99), a neuron that does not spike (0.2) and one not marked (0.0).
+    let n = 203;
+    let (spec, _) = lif_population(n, 0.0, 0.02);
+    let mut p = Program::new(spec).expect("valid program");
+    let pattern = [1.5, 0.99, 0.2, 1.7, 0.0, 3.0, 0.99];
+    let v0: Vec<f64> = (0..n).map(|i| pattern[i % pattern.len()]).collect();
+    p.set_base(2, &vec![2.0; n]).expect("same length");
+    p.set_base(4, &v0).expect("same length");
+    p.run_steps(1, no_host).expect("runs");
+    let (got_v, got_r) = (p.base(4).unwrap(), p.base(5).unwrap());
+    for (i, &v_start) in v0.iter().enumerate() {
+        let (mut v, mut r) = (v_start, 0.0);
+        let spike = nengo_lif(2.0, &mut v, &mut r, 0.0, 0.02);
+        assert_eq!(p.probe_data(0).unwrap()[i], spike, "neuron {i} spike");
+        if v_start > 1.0 {
+            assert_eq!(got_r[i].to_bits(), r.to_bits(), "neuron {i} refractory");
+            assert_eq!(got_v[i].to_bits(), v.to_bits(), "neuron {i} voltage");
+        } else {
+            assert!(
+                ulps(got_r[i], r) <= 8 && ulps(got_v[i], v) <= 8,
+                "neuron {i}"
+            );
+        }
+    }
+}
+
 #[test]
 fn zero_threads_is_a_typed_error() {
     let (spec, _) = lif_population(8, 0.0, 0.02);
