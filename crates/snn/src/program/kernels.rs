@@ -51,6 +51,7 @@ fn with_taken<const N: usize, R>(
     r
 }
 use crate::error::SnnError;
+use multiversion::multiversion;
 use wide::f64x4;
 
 pub(super) fn run<H>(
@@ -475,7 +476,51 @@ fn population(
 struct NanCurrent;
 
 /// One step of a population; `v` and `r` are empty for models without them.
+///
+/// [`neurons_body`] compiled for the CPU the code was built for and for
+/// AVX2, picked at run time ([`multiversion`]): with AVX2 the first pass of
+/// [`lif`] works on four neurons an instruction and [`lif_marked4`]'s lanes
+/// are one register. The same arithmetic in the same order (no fused
+/// multiply-add), so the same bits.
+#[allow(clippy::too_many_arguments)]
 fn neurons(
+    kind: NeuronKind,
+    dt: f64,
+    j: &[f64],
+    out: &mut [f64],
+    v: &mut [f64],
+    r: &mut [f64],
+    scratch: &mut Scratch,
+) {
+    #[cfg(test)]
+    if BASELINE.load(std::sync::atomic::Ordering::Relaxed) {
+        return neurons_body(kind, dt, j, out, v, r, scratch);
+    }
+    neurons_any(kind, dt, j, out, v, r, scratch)
+}
+
+/// Set by a test to step populations with [`neurons_body`] as built for
+/// the baseline CPU, not the run-time pick.
+#[cfg(test)]
+pub(super) static BASELINE: std::sync::atomic::AtomicBool =
+    std::sync::atomic::AtomicBool::new(false);
+
+#[multiversion(targets("x86_64+avx2"))]
+fn neurons_any(
+    kind: NeuronKind,
+    dt: f64,
+    j: &[f64],
+    out: &mut [f64],
+    v: &mut [f64],
+    r: &mut [f64],
+    scratch: &mut Scratch,
+) {
+    neurons_body(kind, dt, j, out, v, r, scratch)
+}
+
+/// [`neurons`]' work (inlined into each of its compilations).
+#[inline(always)]
+fn neurons_body(
     kind: NeuronKind,
     dt: f64,
     j: &[f64],
@@ -585,6 +630,7 @@ fn lif_one(p: &LifParams, j: f64, out: &mut f64, v: &mut f64, r: &mut f64) {
 /// their state before the step (kept in `scratch`), four at a time with
 /// [`lif_marked4`] when `dt / tau_rc <= SMALL`, else one at a time with
 /// [`lif_one`] (Nengo's step exactly).
+#[inline(always)]
 fn lif(
     p: &LifParams,
     j: &[f64],
@@ -694,7 +740,7 @@ fn lif(
 /// [`log1p_small`] take the place of libm's. A spike with a larger argument
 /// (a voltage set above 1 from outside) takes libm's `log1p`. No branch
 /// that the data decides often.
-#[inline]
+#[inline(always)]
 fn lif_marked4(p: &LifParams, j: f64x4, v0: f64x4, r0: f64x4) -> (f64x4, f64x4, f64x4, u32) {
     let (zero, one) = (f64x4::ZERO, f64x4::ONE);
     let dt = f64x4::splat(p.dt);
@@ -730,7 +776,7 @@ pub(super) const SMALL: f64 = 1.0 / 16.0;
 /// `expm1(x)` for `|x| <= SMALL`, per lane: `x + x^2 (1/2! + x/3! + ... +
 /// x^7/9!)`. The first left-out term is below `4e-18 |x|`; the result is
 /// within one ulp of libm's (tested on the whole interval).
-#[inline]
+#[inline(always)]
 pub(super) fn expm1_small(x: f64x4) -> f64x4 {
     const C: [f64; 8] = [
         1.0 / 2.0,
@@ -748,7 +794,7 @@ pub(super) fn expm1_small(x: f64x4) -> f64x4 {
 /// `log1p(z)` for `|z| <= SMALL`, per lane: `z + z^2 (-1/2 + z/3 - ... +
 /// z^11/13)`. The first left-out term is below `1.6e-17 |z|`; the result is
 /// within one ulp of libm's (tested on the whole interval).
-#[inline]
+#[inline(always)]
 pub(super) fn log1p_small(z: f64x4) -> f64x4 {
     const C: [f64; 12] = [
         -1.0 / 2.0,

@@ -883,6 +883,30 @@ fn probe_samples_grow_and_keep_their_values() {
 }
 
 #[test]
+fn populations_stepped_for_the_baseline_cpu_are_the_same_bits() {
+    // The run-time pick (AVX2 on most x86-64 machines) against the code
+    // built for the baseline CPU, with the second pass's small-argument
+    // functions (tau_rc 0.02) and libm's (tau_rc 0.01, dt / tau_rc > SMALL).
+    let bits = |p: &Program| -> Vec<Vec<u64>> {
+        (0..p.n_bases())
+            .map(|b| p.base(b).unwrap().iter().map(|v| v.to_bits()).collect())
+            .collect()
+    };
+    for tau_rc in [0.02, 0.01] {
+        let (spec, _) = lif_population(1003, -0.5, tau_rc);
+        let mut runs = Vec::new();
+        for baseline in [false, true] {
+            kernels::BASELINE.store(baseline, std::sync::atomic::Ordering::Relaxed);
+            let p = run(spec.clone(), 200);
+            runs.push((bits(&p), p.probe_data(0).unwrap().to_vec()));
+        }
+        kernels::BASELINE.store(false, std::sync::atomic::Ordering::Relaxed);
+        assert!(runs[0].1.iter().filter(|&&s| s > 0.0).count() > 5000);
+        assert!(runs[0] == runs[1], "tau_rc {tau_rc}");
+    }
+}
+
+#[test]
 fn voltages_set_above_one_take_libms_log1p_in_the_small_path() {
     // tau_rc 0.02 (the small-argument path), J = 2. Voltages set above 1
     // from outside spike with an overshoot (v - 1) / (J - 1) > SMALL, which
