@@ -84,8 +84,8 @@ nengo-smoke: nengo-install
 nengo-speed: nengo-install
 	$(NENGO_PY) examples/python/escape_nengo.py --neurons 100 --repeats 3 --out $(OUT)/python
 	$(NENGO_PY) examples/python/escape_nengo.py --neurons 100 --repeats 3 --without-scipy
-	$(NENGO_PY) examples/python/escape_nengo.py --neurons 5000 --repeats 1
-	$(NENGO_PY) examples/python/escape_nengo.py --neurons 5000 --repeats 1 --without-scipy
+	$(NENGO_PY) examples/python/escape_nengo.py --neurons 5000 --repeats 3
+	$(NENGO_PY) examples/python/escape_nengo.py --neurons 5000 --repeats 3 --without-scipy
 
 ## Python-to-Rust call overhead of a simulation step and vectorised env throughput.
 bench-py: py-install

@@ -8,8 +8,10 @@ LIF ensembles of `--neurons` neurons in a chain (Nengo defaults, LstsqL2
 decoders), the turn function -x into a pivot node, probed through a 10 ms
 lowpass. The script asserts that both simulators give the same probe data
 (decoded values within 1e-6, spikes identical), prints the run phase of
-each (build excluded, best of `--repeats`, wall and CPU time) and their
-ratio, ours on `--threads` threads (default: the usable cores) and on one
+each (build excluded, best of `--repeats` rounds, wall and CPU time; a
+round runs the three simulators in turn, so a change of the machine's
+speed during the script falls on all three) and their ratio, ours on
+`--threads` threads (default: the usable cores) and on one
 (the same bits, asserted), and draws both pivots (`--out DIR`).
 
     python examples/python/escape_nengo.py --neurons 100 --out out/python
@@ -21,6 +23,7 @@ fail, so its optimizer merges less and makes `DotInc`s).
 """
 
 import argparse
+import contextlib
 import json
 import sys
 import time
@@ -62,23 +65,12 @@ def build(n, hold, seed=0, reg=0.1):
     return net, probes
 
 
-def run(cls, net, probes, duration, repeats, seed, **kwargs):
-    """The best run's wall and CPU time (every thread of the process), the
-    probe data, the time axis and the built model. `net` is a network to
-    build or a model built (and optimized) by an earlier call."""
-    if isinstance(net, nengo.builder.Model):
-        kwargs.update(model=net, optimize=False)
-        net = None
-    with cls(net, seed=seed, progress_bar=False, **kwargs) as sim:
-        best = (float("inf"), float("inf"))
-        for _ in range(repeats):
-            sim.reset()
-            t0, c0 = time.perf_counter(), time.process_time()
-            sim.run(duration, progress_bar=False)
-            best = min(best, (time.perf_counter() - t0, time.process_time() - c0))
-        data = {k: sim.data[p].copy() for k, p in probes.items()}
-        t = sim.trange()
-    return best, data, t, sim.model
+def timed_run(sim, duration):
+    """Wall and CPU time (every thread of the process) of one run from reset."""
+    sim.reset()
+    t0, c0 = time.perf_counter(), time.process_time()
+    sim.run(duration, progress_bar=False)
+    return time.perf_counter() - t0, time.process_time() - c0
 
 
 def main():
@@ -103,15 +95,28 @@ def main():
     duration = args.hold * len(strikes_deg())
     seed = args.seed + 1
     # Nengo builds and optimizes the model once; every simulator runs it.
-    (ref_s, ref_cpu), ref, t, model = run(
-        nengo.Simulator, net, probes, duration, args.repeats, seed
-    )
-    (our_s, our_cpu), ours, _, _ = run(
-        hxn.Simulator, model, probes, duration, args.repeats, seed, threads=args.threads
-    )
-    (one_s, one_cpu), one, _, _ = run(
-        hxn.Simulator, model, probes, duration, args.repeats, seed, threads=1
-    )
+    with contextlib.ExitStack() as stack:
+        ref_sim = stack.enter_context(nengo.Simulator(net, seed=seed, progress_bar=False))
+        ours_sims = [
+            stack.enter_context(hxn.Simulator(
+                None, model=ref_sim.model, optimize=False, seed=seed,
+                progress_bar=False, threads=threads))
+            for threads in (args.threads, 1)
+        ]
+        sims = [ref_sim, *ours_sims]
+        best = [(float("inf"), float("inf"))] * len(sims)
+        data = [None] * len(sims)
+        for r in range(args.repeats):
+            for i, sim in enumerate(sims):
+                best[i] = min(best[i], timed_run(sim, duration))
+                if r == args.repeats - 1:
+                    # Copied at once: simulators of one model share its
+                    # probe lists (Nengo keeps them in `model.params`).
+                    data[i] = {k: sim.data[p].copy() for k, p in probes.items()}
+        ref, ours, one = data
+        t = ref_sim.trange()
+        threads = ours_sims[0].threads
+    (ref_s, ref_cpu), (our_s, our_cpu), (one_s, one_cpu) = best
 
     for k in ("pivot", "stage0"):
         diff = float(np.max(np.abs(ours[k] - ref[k])))
@@ -127,7 +132,7 @@ def main():
         "scipy": not args.without_scipy,
         "max_abs_diff_pivot": float(np.max(np.abs(ours["pivot"] - ref["pivot"]))),
         "same_spikes": same_spikes,
-        "threads": args.threads or hxn._usable_cores(),
+        "threads": threads,
         "nengo_run_s": ref_s,
         "nengo_run_cpu_s": ref_cpu,
         "pyhexapod_run_s": our_s,

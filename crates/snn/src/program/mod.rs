@@ -1130,10 +1130,11 @@ impl Program {
         })
     }
 
-    /// Lets a large neuron population's step run on up to `threads` threads
-    /// (the caller's and `threads - 1` helpers, started on first use, which
-    /// spin for 2 ms after each part before they sleep). The results are
-    /// the same bits on any number of threads. 1, the default, runs
+    /// Lets the large ops of a step run on up to `threads` threads (the
+    /// caller's and `threads - 1` helpers, started on first use, which spin
+    /// for 2 ms after each part before they sleep): neuron populations,
+    /// copies, row-wise products and probes of 2048 elements or more, split
+    /// in rows. The results are the same bits on any number of threads. 1, the default, runs
     /// everything on the caller's thread; 0 is an error.
     pub fn set_threads(&mut self, threads: usize) -> Result<(), SnnError> {
         if threads == 0 {
