@@ -479,8 +479,9 @@ struct NanCurrent;
 ///
 /// [`neurons_body`] compiled for the CPU the code was built for and for
 /// AVX2, picked at run time ([`multiversion`]): with AVX2 the first pass of
-/// [`lif`] works on four neurons an instruction and [`lif_marked4`]'s lanes
-/// are one register. The same arithmetic in the same order (no fused
+/// [`lif`] works on four neurons an instruction (`wide`'s `f64x4` in
+/// [`lif_marked4`] stays two SSE2 registers: `wide` picks its registers
+/// when it is compiled). The same arithmetic in the same order (no fused
 /// multiply-add), so the same bits.
 #[allow(clippy::too_many_arguments)]
 fn neurons(
