@@ -528,20 +528,22 @@ impl Samples {
     /// run (1 GiB).
     const UP_FRONT: usize = 1 << 27;
 
-    /// Room for `more` elements after the samples.
+    /// Room for `more` elements after the samples: at least twice the room
+    /// there was when it grows, so many short runs copy the samples a few
+    /// times, not once a run.
     fn room(&mut self, more: usize) {
         let need = self.len.saturating_add(more);
         if need > self.buf.len() {
-            let mut buf = vec![0.0; need];
+            let mut buf = vec![0.0; need.max(self.buf.len().saturating_mul(2))];
             buf[..self.len].copy_from_slice(&self.buf[..self.len]);
             self.buf = buf;
         }
     }
 
-    /// The next `n` elements, to be written (room doubles when it runs out).
+    /// The next `n` elements, to be written.
     fn next(&mut self, n: usize) -> &mut [f64] {
         if self.len + n > self.buf.len() {
-            self.room(n.max(self.buf.len()));
+            self.room(n);
         }
         self.len += n;
         &mut self.buf[self.len - n..self.len]
@@ -1134,8 +1136,8 @@ impl Program {
     /// caller's and `threads - 1` helpers, started on first use, which spin
     /// for 2 ms after each part before they sleep): neuron populations,
     /// copies, row-wise products and probes of 2048 elements or more, split
-    /// in rows. The results are the same bits on any number of threads. 1, the default, runs
-    /// everything on the caller's thread; 0 is an error.
+    /// in rows. The results are the same bits on any number of threads. 1,
+    /// the default, runs everything on the caller's thread; 0 is an error.
     pub fn set_threads(&mut self, threads: usize) -> Result<(), SnnError> {
         if threads == 0 {
             return Err(SnnError::ZeroCount {

@@ -880,6 +880,17 @@ fn probe_samples_grow_and_keep_their_values() {
     assert!(s.take().is_empty());
     s.next(1)[0] = 7.0;
     assert_eq!(s.take(), [7.0]);
+    // A thousand short runs (room for one sample each, as `run_steps(1)`
+    // makes) grow the buffer a few times, not a thousand.
+    let mut grown = 0;
+    for k in 0..1000 {
+        let before = s.buf.len();
+        s.room(3);
+        grown += usize::from(s.buf.len() != before);
+        s.next(3).fill(k as f64);
+    }
+    assert!(grown <= 12, "{grown} copies");
+    assert_eq!(s.take().len(), 3000);
 }
 
 #[test]
