@@ -421,7 +421,19 @@ fn population(
         if has_nan(j) {
             return Err(NanCurrent);
         }
-        neurons(kind, dt, j, out, v, r, &mut scratch[0]);
+        let scratch = &mut scratch[0];
+        neurons(
+            kind,
+            dt,
+            &mut Part {
+                j,
+                out,
+                v,
+                r,
+                scratch,
+                nan: false,
+            },
+        );
         return Ok(());
     }
     /// The first `m` of `x` (empty if `x` is), `x` left with the rest.
@@ -432,14 +444,6 @@ fn population(
         let (h, t) = std::mem::take(x).split_at_mut(m);
         *x = t;
         h
-    }
-    struct Part<'a> {
-        j: &'a [f64],
-        out: &'a mut [f64],
-        v: &'a mut [f64],
-        r: &'a mut [f64],
-        scratch: &'a mut Scratch,
-        nan: bool,
     }
     let size = n.div_ceil(parts).next_multiple_of(8);
     let (mut j, mut out, mut v, mut r) = (j, &mut out[..n], v, r);
@@ -463,7 +467,7 @@ fn population(
     team.for_each(&mut items, &|p: &mut Part| {
         p.nan = has_nan(p.j);
         if !p.nan {
-            neurons(kind, dt, p.j, p.out, p.v, p.r, p.scratch)
+            neurons(kind, dt, p)
         }
     });
     if items.iter().any(|p| p.nan) {
@@ -475,6 +479,18 @@ fn population(
 /// A NaN among a population's input currents.
 struct NanCurrent;
 
+/// A population's neurons, or a part of them: input currents, outputs,
+/// voltages and refractory times (both empty for models without them).
+struct Part<'a> {
+    j: &'a [f64],
+    out: &'a mut [f64],
+    v: &'a mut [f64],
+    r: &'a mut [f64],
+    scratch: &'a mut Scratch,
+    /// Set when `j` has a NaN (the part is then not stepped).
+    nan: bool,
+}
+
 /// One step of a population; `v` and `r` are empty for models without them.
 ///
 /// [`neurons_body`] compiled for the CPU the code was built for and for
@@ -483,21 +499,12 @@ struct NanCurrent;
 /// [`lif_marked4`] stays two SSE2 registers: `wide` picks its registers
 /// when it is compiled). The same arithmetic in the same order (no fused
 /// multiply-add), so the same bits.
-#[allow(clippy::too_many_arguments)]
-fn neurons(
-    kind: NeuronKind,
-    dt: f64,
-    j: &[f64],
-    out: &mut [f64],
-    v: &mut [f64],
-    r: &mut [f64],
-    scratch: &mut Scratch,
-) {
+fn neurons(kind: NeuronKind, dt: f64, p: &mut Part) {
     #[cfg(test)]
     if BASELINE.load(std::sync::atomic::Ordering::Relaxed) {
-        return neurons_body(kind, dt, j, out, v, r, scratch);
+        return neurons_body(kind, dt, p);
     }
-    neurons_any(kind, dt, j, out, v, r, scratch)
+    neurons_any(kind, dt, p)
 }
 
 /// Set by a test to step populations with [`neurons_body`] as built for
@@ -507,29 +514,15 @@ pub(super) static BASELINE: std::sync::atomic::AtomicBool =
     std::sync::atomic::AtomicBool::new(false);
 
 #[multiversion(targets("x86_64+avx2"))]
-fn neurons_any(
-    kind: NeuronKind,
-    dt: f64,
-    j: &[f64],
-    out: &mut [f64],
-    v: &mut [f64],
-    r: &mut [f64],
-    scratch: &mut Scratch,
-) {
-    neurons_body(kind, dt, j, out, v, r, scratch)
+fn neurons_any(kind: NeuronKind, dt: f64, p: &mut Part) {
+    neurons_body(kind, dt, p)
 }
 
 /// [`neurons`]' work (inlined into each of its compilations).
 #[inline(always)]
-fn neurons_body(
-    kind: NeuronKind,
-    dt: f64,
-    j: &[f64],
-    out: &mut [f64],
-    v: &mut [f64],
-    r: &mut [f64],
-    scratch: &mut Scratch,
-) {
+fn neurons_body(kind: NeuronKind, dt: f64, part: &mut Part) {
+    let (j, out, v, r) = (part.j, &mut *part.out, &mut *part.v, &mut *part.r);
+    let scratch = &mut *part.scratch;
     match kind {
         NeuronKind::Lif {
             tau_rc,

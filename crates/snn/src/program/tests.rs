@@ -720,22 +720,35 @@ fn populations_are_split_in_parts_of_about_1024_neurons_on_threads() {
     assert_eq!(kernels::parts(10_003, 2), 9);
 }
 
+fn bits(x: &[f64]) -> Vec<u64> {
+    x.iter().map(|v| v.to_bits()).collect()
+}
+
+/// Every base's values, as bits.
+fn base_bits(p: &Program) -> Vec<Vec<u64>> {
+    (0..p.n_bases()).map(|b| bits(p.base(b).unwrap())).collect()
+}
+
+/// `spec` run for `steps` steps on `threads` threads.
+fn run_on_threads(spec: &ProgramSpec, threads: usize, steps: u64) -> Program {
+    let mut p = Program::new(spec.clone()).expect("valid program");
+    p.set_threads(threads).expect("threads >= 1");
+    assert_eq!(p.threads(), threads);
+    p.run_steps(steps, no_host).expect("runs");
+    p
+}
+
 #[test]
 fn a_population_on_several_threads_is_the_same_bits() {
     // 10,003 neurons (nine parts on more than one thread, the last one short
     // and not a multiple of 8, dealt out to 2, 3 or 4 threads): in place and
     // gathered.
     let (spec, _) = lif_population(10_003, -0.5, 0.02);
-    let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
     for spec in [spec.clone(), packed(&spec)] {
         let mut runs = Vec::new();
         for threads in 1..=4 {
-            let mut p = Program::new(spec.clone()).expect("valid program");
-            p.set_threads(threads).expect("threads >= 1");
-            assert_eq!(p.threads(), threads);
-            p.run_steps(60, no_host).expect("runs");
-            let state: Vec<_> = (0..p.n_bases()).map(|b| bits(p.base(b).unwrap())).collect();
-            runs.push((state, bits(p.probe_data(0).unwrap())));
+            let p = run_on_threads(&spec, threads, 60);
+            runs.push((base_bits(&p), bits(p.probe_data(0).unwrap())));
         }
         assert!(runs[0].1.iter().filter(|&&s| s != 0).count() > 10_000);
         for run in &runs[1..] {
@@ -824,16 +837,10 @@ fn large_row_ops_on_several_threads_are_the_same_bits() {
         },
     ];
     let spec = program(bases, ops, vec![]);
-    let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
     for spec in [spec.clone(), packed(&spec)] {
-        let mut runs = Vec::new();
-        for threads in 1..=4 {
-            let mut p = Program::new(spec.clone()).expect("valid program");
-            p.set_threads(threads).expect("threads >= 1");
-            p.run_steps(3, no_host).expect("runs");
-            let state: Vec<_> = (0..p.n_bases()).map(|b| bits(p.base(b).unwrap())).collect();
-            runs.push(state);
-        }
+        let runs: Vec<_> = (1..=4)
+            .map(|threads| base_bits(&run_on_threads(&spec, threads, 3)))
+            .collect();
         for (t, run) in runs.iter().enumerate().skip(1) {
             for (b, (got, want)) in run.iter().zip(&runs[0]).enumerate() {
                 assert!(got == want, "base {b} on {} threads differs", t + 1);
@@ -898,18 +905,13 @@ fn populations_stepped_for_the_baseline_cpu_are_the_same_bits() {
     // The run-time pick (AVX2 on most x86-64 machines) against the code
     // built for the baseline CPU, with the second pass's small-argument
     // functions (tau_rc 0.02) and libm's (tau_rc 0.01, dt / tau_rc > SMALL).
-    let bits = |p: &Program| -> Vec<Vec<u64>> {
-        (0..p.n_bases())
-            .map(|b| p.base(b).unwrap().iter().map(|v| v.to_bits()).collect())
-            .collect()
-    };
     for tau_rc in [0.02, 0.01] {
         let (spec, _) = lif_population(1003, -0.5, tau_rc);
         let mut runs = Vec::new();
         for baseline in [false, true] {
             kernels::BASELINE.store(baseline, std::sync::atomic::Ordering::Relaxed);
             let p = run(spec.clone(), 200);
-            runs.push((bits(&p), p.probe_data(0).unwrap().to_vec()));
+            runs.push((base_bits(&p), p.probe_data(0).unwrap().to_vec()));
         }
         kernels::BASELINE.store(false, std::sync::atomic::Ordering::Relaxed);
         assert!(runs[0].1.iter().filter(|&&s| s > 0.0).count() > 5000);
