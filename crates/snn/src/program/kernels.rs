@@ -191,11 +191,12 @@ where
             block,
             indices,
             indptr,
+            one_a_row,
             inplace: true,
             buf,
         } => with_taken(mem, [y.base], |mem, [yv]| {
             let (a, x, y, block) = (read(mem, a), read(mem, x), &mut yv[span(y)], *block);
-            if indptr.windows(2).all(|w| w[1] - w[0] <= 1) {
+            if *one_a_row {
                 // Block rows of at most one block (the optimizer's block
                 // diagonals): each row of the product is one row's dot, so
                 // the rows split over the team with no scratch.

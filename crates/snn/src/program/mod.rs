@@ -481,6 +481,9 @@ enum Op {
         block: [usize; 2],
         indices: Vec<usize>,
         indptr: Vec<usize>,
+        /// No block row has more than one block (the optimizer's block
+        /// diagonals): in place, the rows split over the team.
+        one_a_row: bool,
         inplace: bool,
         /// Gathered A, x, y; a block row's sum of several blocks.
         buf: [Vec<f64>; 4],
@@ -935,6 +938,7 @@ impl Program {
                         y,
                         block: [rows, cols],
                         indices: indices.clone(),
+                        one_a_row: indptr.windows(2).all(|w| w[1] - w[0] <= 1),
                         indptr: indptr.clone(),
                         buf: Default::default(),
                     }
