@@ -4,6 +4,7 @@
 use gait_core::{BodyCommand, EngineConfig, GaitEngine as Engine, Inputs};
 use numpy::PyArrayDyn;
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyDictMethods};
 
 use crate::arrays::{self, BoolArg, F64Arg, flat3, out, out_f32};
 use crate::errors::{self, detached};
@@ -22,12 +23,73 @@ pub struct PyGaitEngine {
     inner: Engine,
 }
 
+/// The walk parameters an `engine` dict may set: `EngineConfig` field names, and
+/// `max_speed_m_s` for the command limit.
+pub(crate) const ENGINE_OPTIONS: [&str; 8] = [
+    "stand_height_m",
+    "foot_radius_m",
+    "lift_height_m",
+    "lift_crispness",
+    "max_stride_m",
+    "min_frequency_hz",
+    "swing_duration_s",
+    "max_speed_m_s",
+];
+
+/// Sets the walk parameters of an `engine` dict (keys of [`ENGINE_OPTIONS`], finite float
+/// values) on `config`. An unknown key is a GaitError that lists the known ones; the ranges
+/// are checked by `EngineConfig::validate` when the engine is built.
+pub(crate) fn apply_engine_options(
+    config: &mut EngineConfig,
+    options: &Bound<'_, PyDict>,
+) -> PyResult<()> {
+    for (key, value) in options.iter() {
+        let key: String = key.extract().map_err(|_| {
+            pyo3::exceptions::PyTypeError::new_err("engine option names must be str")
+        })?;
+        let v: f64 = value.extract().map_err(|_| {
+            pyo3::exceptions::PyTypeError::new_err(format!(
+                "engine option {key:?} must be a float, got {}",
+                value
+                    .get_type()
+                    .name()
+                    .map_or_else(|_| "?".to_string(), |n| n.to_string())
+            ))
+        })?;
+        if !v.is_finite() {
+            return Err(errors::GaitError::new_err(format!(
+                "engine option {key:?} must be finite, got {v}"
+            )));
+        }
+        let v = v as f32;
+        let slot = match key.as_str() {
+            "stand_height_m" => &mut config.stand_height_m,
+            "foot_radius_m" => &mut config.foot_radius_m,
+            "lift_height_m" => &mut config.lift_height_m,
+            "lift_crispness" => &mut config.lift_crispness,
+            "max_stride_m" => &mut config.max_stride_m,
+            "min_frequency_hz" => &mut config.min_frequency_hz,
+            "swing_duration_s" => &mut config.swing_duration_s,
+            "max_speed_m_s" => &mut config.limits.max_speed_m_s,
+            _ => {
+                return Err(errors::GaitError::new_err(format!(
+                    "unknown engine option {key:?} (known: {})",
+                    ENGINE_OPTIONS.join(", ")
+                )));
+            }
+        };
+        *slot = v;
+    }
+    Ok(())
+}
+
 /// Builds an engine configuration from the Python-side options.
 pub fn engine_config(
     gait: Option<&Bound<'_, PyAny>>,
     geometry: Option<PyRobotGeometry>,
     stand_height_m: Option<f64>,
     max_speed_m_s: Option<f64>,
+    engine: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<EngineConfig> {
     let mut config = EngineConfig::default();
     if let Some(g) = gait {
@@ -42,6 +104,9 @@ pub fn engine_config(
     if let Some(v) = max_speed_m_s {
         config.limits.max_speed_m_s = arrays::finite("max_speed_m_s", v)? as f32;
     }
+    if let Some(e) = engine {
+        apply_engine_options(&mut config, e)?;
+    }
     config.validate().map_err(errors::gait)?;
     Ok(config)
 }
@@ -50,16 +115,20 @@ pub fn engine_config(
 impl PyGaitEngine {
     /// gait: a Gait, "tripod" / "tetrapod" / "wave", or "speed" for the speed-driven continuum;
     /// max_speed_m_s: the command limit (gait-core's default is conservative; the simulated
-    /// robot's walker uses 0.25).
+    /// robot's walker uses 0.25); engine: a dict of walk parameters by name (stand_height_m,
+    /// foot_radius_m, lift_height_m, lift_crispness, max_stride_m, min_frequency_hz,
+    /// swing_duration_s, max_speed_m_s), applied after the two keywords.
     #[new]
-    #[pyo3(signature = (gait = None, *, geometry = None, stand_height_m = None, max_speed_m_s = None))]
+    #[pyo3(signature = (gait = None, *, geometry = None, stand_height_m = None, max_speed_m_s = None,
+        engine = None))]
     fn new(
         gait: Option<&Bound<'_, PyAny>>,
         geometry: Option<PyRobotGeometry>,
         stand_height_m: Option<f64>,
         max_speed_m_s: Option<f64>,
+        engine: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let config = engine_config(gait, geometry, stand_height_m, max_speed_m_s)?;
+        let config = engine_config(gait, geometry, stand_height_m, max_speed_m_s, engine)?;
         Engine::new(config)
             .map(|inner| Self { inner })
             .map_err(errors::gait)

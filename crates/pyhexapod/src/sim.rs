@@ -60,6 +60,7 @@ pub(crate) fn recipe(
     preset: &str,
     timing: Timing,
     contact_feedback: bool,
+    engine: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Recipe> {
     let mut config = preset_config(preset)?;
     let desc = match (urdf, urdf_path) {
@@ -93,6 +94,9 @@ pub(crate) fn recipe(
     config.contact_feedback = contact_feedback;
     if let Some(g) = gait {
         config.engine.mode = gait_mode(g)?;
+    }
+    if let Some(e) = engine {
+        crate::engine::apply_engine_options(&mut config.engine, e)?;
     }
     Ok(Recipe { desc, config })
 }
@@ -144,11 +148,13 @@ impl PyWalker {
     /// passes, control every step: 60 Hz, the throughput preset). A given dt_s or
     /// solver_iterations retimes the preset with the servo damping compensated for the substep
     /// dt_s / solver_iterations (SimConfig::with_dt); physics_steps_per_control replaces the
-    /// preset's; None keeps the preset's value.
+    /// preset's; None keeps the preset's value. engine: walk parameters by name, as
+    /// GaitEngine's (e.g. {"lift_height_m": 0.03, "stand_height_m": 0.08}); out-of-range
+    /// values raise SimError naming the parameter.
     #[new]
     #[pyo3(signature = (gait = None, *, urdf = None, urdf_path = None, preset = "accurate",
         dt_s = None, physics_steps_per_control = None, solver_iterations = None,
-        contact_feedback = true))]
+        contact_feedback = true, engine = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -160,13 +166,22 @@ impl PyWalker {
         physics_steps_per_control: Option<i64>,
         solver_iterations: Option<i64>,
         contact_feedback: bool,
+        engine: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         let timing = Timing {
             dt_s,
             physics_steps_per_control,
             solver_iterations,
         };
-        let recipe = recipe(gait, urdf, urdf_path, preset, timing, contact_feedback)?;
+        let recipe = recipe(
+            gait,
+            urdf,
+            urdf_path,
+            preset,
+            timing,
+            contact_feedback,
+            engine,
+        )?;
         let inner = detached(py, || recipe.build().map_err(errors::sim))?;
         Ok(Self { inner, recipe })
     }

@@ -20,6 +20,7 @@ use std::time::{Duration, Instant};
 use gait_core::BodyCommand;
 use numpy::PyArrayDyn;
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use sim_rapier::Walker;
 use sim_rapier::observation::{OBS_LEN, observation};
 
@@ -260,7 +261,7 @@ impl PyVecWalker {
     #[new]
     #[pyo3(signature = (num_envs, gait = None, *, urdf = None, urdf_path = None,
         preset = "accurate", dt_s = None, physics_steps_per_control = None,
-        solver_iterations = None, contact_feedback = true, num_threads = None))]
+        solver_iterations = None, contact_feedback = true, num_threads = None, engine = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -274,6 +275,7 @@ impl PyVecWalker {
         solver_iterations: Option<i64>,
         contact_feedback: bool,
         num_threads: Option<i64>,
+        engine: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         if !(1..=4096).contains(&num_envs) {
             return Err(errors::HexapodError::new_err(format!(
@@ -304,6 +306,7 @@ impl PyVecWalker {
             preset,
             timing,
             contact_feedback,
+            engine,
         )?);
         let sizes = block_sizes(n, threads);
         let firsts: Vec<usize> = sizes
