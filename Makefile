@@ -25,7 +25,7 @@ doc:
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --workspace --no-deps
 
 ## Benchmarks side by side with their peers (each target installs its peer).
-bench: bench-gait bench-py bench-qmaze bench-snn bench-sim
+bench: bench-gait bench-py bench-qmaze bench-snn bench-sim bench-ray
 
 ## The main job: both experiments end to end.
 paper:
@@ -91,6 +91,13 @@ nengo-speed: nengo-install
 bench-py: py-install
 	$(CARGO) build --release --example walk
 	$(VPY) benches/py/bench_step.py
+
+## The gait search's walks in this process and on a local Ray with 1 and 2
+## workers, both presets (docs/scaling.md).
+.PHONY: bench-ray
+bench-ray: py-install
+	$(VPY) benches/py/bench_ray.py --preset accurate
+	$(VPY) benches/py/bench_ray.py --preset fast
 
 ## Q-learning maze: the reference algorithm in Python with a pandas table (as
 ## the reference code), the same with numpy, and qmaze, on the same maze and

@@ -20,3 +20,25 @@ def test_readme_python_example_runs_and_walks_the_maze():
     # The maze walk's result dict: the goal reached along the 16-move route.
     assert "'reached_goal': True" in lines[1]
     assert "'moves': 16" in lines[1]
+
+
+def test_readme_ray_search_example_runs():
+    import pytest
+
+    pytest.importorskip("ray")
+    pytest.importorskip("cma")
+    text = README.read_text()
+    section = text.split("A gait search on Ray", 1)[1]
+    block = re.search(r"```python\n(.*?)```", section, re.S).group(1)
+    out = io.StringIO()
+    ns: dict = {}
+    with contextlib.redirect_stdout(out):
+        exec(compile(block, str(README), "exec"), ns)
+    assert "'cost_of_transport':" in out.getvalue()
+    best = ns["best"]
+    assert best["metrics"]["falls"] == 0 and best["metrics"]["speed_m_s"] > 0.085
+    # The search found a cheaper walk than the default's (1.3 at seed 0).
+    assert best["objective"] < 1.2 and best["generation"] is not None
+    import ray
+
+    assert not ray.is_initialized()  # the with block shut its Ray down

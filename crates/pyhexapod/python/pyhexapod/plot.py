@@ -139,3 +139,28 @@ def joint_angles(
     axes[-1].set_xlabel("time (s)")
     axes[0].set_title(title)
     return _finish(fig, path)
+
+
+def search_history(history: Mapping[str, Any], path: Optional[PathLike] = None, title: str = "Gait search (CMA-ES)") -> "Figure":
+    """Best-so-far objective (cost of transport of a walk that meets the
+    speed and has no fall) against generation, each generation's candidates
+    as dots and the default parameters' value as a line, from the history of
+    :func:`pyhexapod.search.search`. Infeasible and penalised candidates
+    (objective >= 10) are left out of the dots."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    gens = history["generations"]
+    g = [row["generation"] for row in gens]
+    for row in gens:
+        ys = [c["objective"] for c in row["candidates"] if c["objective"] < 10.0]
+        ax.plot([row["generation"]] * len(ys), ys, ".", color="0.6", ms=5)
+    ax.plot(g, [row["best_so_far"] for row in gens], "-o", color="C0", label="best so far")
+    d = history["default"]["objective"]
+    if d < 10.0:
+        ax.axhline(d, color="C3", ls="--", label=f"default parameters ({d:.3f})")
+    ax.set_xlabel("generation")
+    ax.set_ylabel("cost of transport")
+    ax.set_title(title)
+    ax.legend()
+    ax.grid(alpha=0.3)
+    return _finish(fig, path)

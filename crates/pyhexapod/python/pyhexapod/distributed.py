@@ -1,0 +1,215 @@
+"""Ray for the gait search and for parallel rollouts (``pip install pyhexapod[ray]``).
+
+- :class:`RayRunner`: the runner of :func:`pyhexapod.search.search` that
+  evaluates each generation's candidates as Ray tasks, on one machine
+  (``ray.init()`` with ``workers`` CPUs) or on an existing cluster
+  (``RAY_ADDRESS`` or ``address=``). A task whose worker dies is retried
+  (``max_retries``); one that still fails raises, nothing is dropped.
+- :class:`RolloutWorker` / :func:`rollouts`: Gymnasium environments of this
+  package inside Ray actors, each stepping its own env with a NumPy policy
+  and sending back whole episodes. The pattern of Ray's own env runners
+  (RLlib's ``EnvRunner``): no torch needed here; RLlib users register the
+  env instead (``docs/scaling.md``).
+
+Ray is imported when a runner or a worker is made, not with this module.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any, Callable, Dict, List, Optional, Sequence
+
+import numpy as np
+
+from ._pyhexapod import HexapodError
+
+__all__ = ["RayRunner", "RolloutWorker", "rollouts", "serial_rollouts", "linear_policy"]
+
+
+def _ray() -> Any:
+    try:
+        import ray
+    except ImportError as e:  # pragma: no cover - depends on the environment
+        raise HexapodError("Ray is not installed: pip install pyhexapod[ray]") from e
+    return ray
+
+
+class RayRunner:
+    """Evaluates calls as Ray tasks, results in call order.
+
+    ``workers``: CPUs of a local Ray started here (None: all of this
+    machine's); ignored when joining a cluster (``address`` or the
+    ``RAY_ADDRESS`` environment variable), whose CPUs are all used.
+    ``max_retries``: re-runs of a task whose worker process died (Ray's
+    system failures); exceptions raised by the evaluation itself are not
+    retried, they are the caller's bad input. Use as a context manager, or
+    call :meth:`shutdown`, to stop the Ray this runner started."""
+
+    def __init__(self, workers: Optional[int] = None, *, address: Optional[str] = None, max_retries: int = 3) -> None:
+        if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+            raise HexapodError(f"workers must be an int >= 1 or None, got {workers!r}")
+        if isinstance(max_retries, bool) or not isinstance(max_retries, int) or max_retries < 0:
+            raise HexapodError(f"max_retries must be an int >= 0, got {max_retries!r}")
+        ray = _ray()
+        self.max_retries = max_retries
+        address = address or os.environ.get("RAY_ADDRESS")
+        self._started = False
+        if not ray.is_initialized():
+            if address:
+                ray.init(address=address, log_to_driver=False)
+            else:
+                ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
+                self._started = True
+        self.workers = int(ray.cluster_resources().get("CPU", 1))
+        self._ray = ray
+
+    def map(self, fn: Callable[..., Any], calls: Sequence[Dict[str, Any]]) -> List[Any]:
+        """``[fn(**c) for c in calls]`` as Ray tasks (one CPU each), in call order."""
+        task = self._ray.remote(num_cpus=1, max_retries=self.max_retries, retry_exceptions=False)(_call)
+        refs = [task.remote(fn, c) for c in calls]
+        return self._ray.get(refs)
+
+    def shutdown(self) -> None:
+        """Stops the local Ray this runner started (a joined cluster keeps running)."""
+        if self._started and self._ray.is_initialized():
+            self._ray.shutdown()
+        self._started = False
+
+    def __enter__(self) -> "RayRunner":
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.shutdown()
+
+
+def _call(fn: Callable[..., Any], kwargs: Dict[str, Any]) -> Any:
+    return fn(**kwargs)
+
+
+def linear_policy(
+    weights: np.ndarray, bias: Optional[np.ndarray] = None, low: Any = -1.0, high: Any = 1.0
+) -> Callable[[np.ndarray], np.ndarray]:
+    """``action = clip(weights @ obs + bias, low, high)``: a picklable NumPy
+    policy for rollouts (pass the env's ``action_space.low`` / ``.high``)."""
+    w = np.asarray(weights, dtype=np.float64)
+    if w.ndim != 2:
+        raise HexapodError(f"weights must be 2-D (actions, observations), got shape {w.shape}")
+    b = np.zeros(w.shape[0]) if bias is None else np.asarray(bias, dtype=np.float64)
+    if b.shape != (w.shape[0],):
+        raise HexapodError(f"bias must have shape ({w.shape[0]},), got {b.shape}")
+    if not (np.all(np.isfinite(w)) and np.all(np.isfinite(b))):
+        raise HexapodError("weights and bias must be finite")
+    return _Linear(w, b, np.asarray(low, dtype=np.float64), np.asarray(high, dtype=np.float64))
+
+
+class _Linear:
+    def __init__(self, w: np.ndarray, b: np.ndarray, low: np.ndarray, high: np.ndarray) -> None:
+        self.w, self.b, self.low, self.high = w, b, low, high
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        return np.clip(self.w @ obs + self.b, self.low, self.high)
+
+
+def _episode(env: Any, policy: Callable[[np.ndarray], np.ndarray], seed: int, max_steps: int) -> Dict[str, Any]:
+    obs, _ = env.reset(seed=seed)
+    observations, actions, rewards = [obs], [], []
+    terminated = truncated = False
+    for _ in range(max_steps):
+        a = np.asarray(policy(obs), dtype=env.action_space.dtype)
+        obs, r, terminated, truncated, _ = env.step(a)
+        observations.append(obs)
+        actions.append(a)
+        rewards.append(r)
+        if terminated or truncated:
+            break
+    return {
+        "seed": seed,
+        "observations": np.asarray(observations),
+        "actions": np.asarray(actions),
+        "rewards": np.asarray(rewards, dtype=np.float64),
+        "return": float(np.sum(rewards)),
+        "terminated": bool(terminated),
+        "truncated": bool(truncated),
+    }
+
+
+class RolloutWorker:
+    """One Gymnasium env (``gym.make(env_id, **env_kwargs)``) kept alive
+    between episodes; :meth:`episodes` plays one episode per seed with a
+    policy. Plain Python here; :func:`rollouts` runs it as a Ray actor."""
+
+    def __init__(self, env_id: str = "pyhexapod/HexapodWalk-v0", env_kwargs: Optional[Dict[str, Any]] = None) -> None:
+        import gymnasium as gym
+
+        import pyhexapod  # noqa: F401  (registers the envs in the worker process)
+
+        self.env = gym.make(env_id, **(env_kwargs or {}))
+
+    def episodes(self, policy: Callable[[np.ndarray], np.ndarray], seeds: Sequence[int], max_steps: int) -> List[Dict[str, Any]]:
+        """One episode per seed (reset with it), at most ``max_steps`` steps each."""
+        return [_episode(self.env, policy, int(s), max_steps) for s in seeds]
+
+    def close(self) -> None:
+        self.env.close()
+
+
+def _check_rollouts(seeds: Sequence[int], max_steps: int) -> List[int]:
+    seeds = list(seeds)
+    if not seeds or any(isinstance(s, bool) or not isinstance(s, (int, np.integer)) or s < 0 for s in seeds):
+        raise HexapodError(f"seeds must be a non-empty list of ints >= 0, got {seeds!r}")
+    if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
+        raise HexapodError(f"max_steps must be an int >= 1, got {max_steps!r}")
+    return [int(s) for s in seeds]
+
+
+def serial_rollouts(
+    policy: Callable[[np.ndarray], np.ndarray],
+    seeds: Sequence[int],
+    *,
+    max_steps: int = 200,
+    env_id: str = "pyhexapod/HexapodWalk-v0",
+    env_kwargs: Optional[Dict[str, Any]] = None,
+) -> List[Dict[str, Any]]:
+    """The episodes of :func:`rollouts`, in this process with one env."""
+    seeds = _check_rollouts(seeds, max_steps)
+    w = RolloutWorker(env_id, env_kwargs)
+    try:
+        return w.episodes(policy, seeds, max_steps)
+    finally:
+        w.close()
+
+
+def rollouts(
+    policy: Callable[[np.ndarray], np.ndarray],
+    seeds: Sequence[int],
+    *,
+    workers: int = 2,
+    max_steps: int = 200,
+    env_id: str = "pyhexapod/HexapodWalk-v0",
+    env_kwargs: Optional[Dict[str, Any]] = None,
+) -> List[Dict[str, Any]]:
+    """One episode per seed, played by ``workers`` Ray actors each holding
+    its own env (seeds dealt round robin); episodes come back in seed order,
+    equal to :func:`serial_rollouts` since each episode depends only on its
+    seed. Needs Ray initialised (e.g. inside ``with RayRunner(...)``); an
+    actor whose process dies is restarted and its task retried."""
+    seeds = _check_rollouts(seeds, max_steps)
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise HexapodError(f"workers must be an int >= 1, got {workers!r}")
+    ray = _ray()
+    if not ray.is_initialized():
+        raise HexapodError("Ray is not initialised: call ray.init() or use RayRunner first")
+    actor = ray.remote(num_cpus=1, max_restarts=1, max_task_retries=1)(RolloutWorker)
+    n = min(workers, len(seeds))
+    pool = [actor.remote(env_id, env_kwargs) for _ in range(n)]
+    try:
+        parts = [seeds[i::n] for i in range(n)]
+        done = ray.get([a.episodes.remote(policy, part, max_steps) for a, part in zip(pool, parts)])
+    finally:
+        for a in pool:
+            ray.kill(a)
+    out: List[Optional[Dict[str, Any]]] = [None] * len(seeds)
+    for i, eps in enumerate(done):
+        for k, ep in enumerate(eps):
+            out[i + k * n] = ep
+    return [e for e in out if e is not None]

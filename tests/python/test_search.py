@@ -1,0 +1,281 @@
+"""The gait search (issue 15): a pure, seeded evaluation of gait parameters,
+CMA-ES over them, the same history serially and on Ray workers, retries of
+dead workers, rollouts in Ray actors, and bad input stopped on the driver."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import pyhexapod as hx
+from conftest import ROOT
+from pyhexapod import search as S
+
+ray = pytest.importorskip("ray")
+pytest.importorskip("cma")
+
+from pyhexapod.distributed import RayRunner, linear_policy, rollouts, serial_rollouts  # noqa: E402
+
+WALK_S = 2.0
+
+
+def _walk(walker: hx.Walker, speed: float, seconds: float) -> dict:
+    n = int(round(seconds / walker.control_dt_s))
+    walker.run(np.tile([speed, 0.0, 0.0], (n, 1)), record=False)
+    return walker.summary()
+
+
+def test_default_params_walk_as_the_default_walker():
+    # GaitParams() is Walker("tripod") at 0.1 m/s: with the noise off the
+    # metrics are the walker's own, bit for bit.
+    m = S.evaluate(S.GaitParams(), seconds=WALK_S, noise=0.0)
+    s = _walk(hx.Walker("tripod"), 0.10, WALK_S)
+    assert m["cost_of_transport"] == s["cost_of_transport"]
+    assert m["speed_m_s"] == s["mean_forward_speed_m_s"]
+    assert m["stability_margin_m"] == s["stability_margin_m"][0]
+    assert m["falls"] == 0 and m["stopped"] is None
+    assert 0.085 < m["speed_m_s"] < 0.105
+
+
+@pytest.mark.parametrize(
+    "field, value, option",
+    [
+        ("frequency_hz", 1.3, "min_frequency_hz"),
+        ("lift_height_m", 0.02, "lift_height_m"),
+        ("stance_width_m", 0.165, "foot_radius_m"),
+        ("stance_height_m", 0.10, "stand_height_m"),
+    ],
+)
+def test_each_parameter_reaches_the_engine(field, value, option):
+    # The parameter sets the engine option of its name: the walk equals a
+    # walker built with that option, and differs from the default walk.
+    p = dataclasses.replace(S.GaitParams(), **{field: value})
+    m = S.evaluate(p, seconds=WALK_S, noise=0.0)
+    s = _walk(hx.Walker("tripod", engine={option: value}), 0.10, WALK_S)
+    assert m["cost_of_transport"] == s["cost_of_transport"]
+    default = S.evaluate(S.GaitParams(), seconds=WALK_S, noise=0.0)
+    assert m["cost_of_transport"] != default["cost_of_transport"]
+
+
+def test_duty_factor_and_family_make_the_gait():
+    # A given duty factor keeps the family's contralateral lag (Gait.metachronal);
+    # the named gaits are the family at their own duty.
+    assert S.GaitParams(duty_factor=0.6).gait_object() == hx.Gait.metachronal(0.6, 0.5)
+    assert S.GaitParams(gait="tetrapod", duty_factor=0.7).gait_object() == hx.Gait.metachronal(0.7, 1.0 / 3.0)
+    assert S.GaitParams(gait="tetrapod").gait_object() == hx.Gait.tetrapod()
+    assert S.GaitParams(gait="wave").gait_object() == hx.Gait.wave()
+    slow = S.evaluate(S.GaitParams(duty_factor=0.75), seconds=WALK_S, noise=0.0)
+    s = _walk(hx.Walker(hx.Gait.metachronal(0.75, 0.5)), 0.10, WALK_S)
+    assert slow["cost_of_transport"] == s["cost_of_transport"]
+
+
+def test_evaluation_is_pure_and_seeded():
+    p = S.GaitParams(speed_m_s=0.12)
+    a = S.evaluate(p, seconds=WALK_S, seed=3)
+    assert S.evaluate(p, seconds=WALK_S, seed=3) == a
+    assert S.evaluate(p.to_dict(), seconds=WALK_S, seed=3) == a
+    # The seed draws the command noise: another seed, another walk.
+    assert S.evaluate(p, seconds=WALK_S, seed=4) != a
+    assert set(a) >= {"speed_m_s", "cost_of_transport", "stability_margin_m", "falls", "heading_drift_deg"}
+
+
+def test_command_noise_has_its_size():
+    p = S.GaitParams(speed_m_s=0.1)
+    c = S.commands(p, 200.0, 0, 0.01, noise=0.1, tau_s=0.5)
+    assert c.shape == (20000, 3)
+    assert np.all(c[:, 1] == 0.0)
+    assert abs(np.mean(c[:, 0]) - 0.1) < 0.003
+    assert 0.008 < np.std(c[:, 0]) < 0.012  # 10 % of 0.1 m/s
+    assert 0.08 < np.std(c[:, 2]) < 0.12  # 0.1 rad/s
+    # Correlated over tau: the lag-tau autocorrelation of an OU process is 1/e.
+    x = c[:, 2] - c[:, 2].mean()
+    r = np.dot(x[:-50], x[50:]) / np.dot(x, x)
+    assert abs(r - math.exp(-1.0)) < 0.1
+    assert np.all(S.commands(p, 1.0, 0, 0.01, noise=0.0) == [0.1, 0.0, 0.0])
+
+
+def test_objective_ranks_constraints_before_cost():
+    ok = {"cost_of_transport": 1.2, "speed_m_s": 0.095, "falls": 0}
+    assert S.objective(ok, 0.10) == 1.2
+    slow = dict(ok, speed_m_s=0.08)  # under 85 % of 0.1 m/s
+    assert S.objective(slow, 0.10) == pytest.approx(10.0 + 100.0 * 0.005)
+    fell = dict(ok, falls=1)
+    assert S.objective(fell, 0.10) == 20.0
+    assert S.objective(None, 0.10) == S.INFEASIBLE
+    assert S.objective(dict(ok, cost_of_transport=9.9), 0.10) < S.objective(slow, 0.10)
+
+
+@pytest.mark.parametrize(
+    "change, needle",
+    [
+        ({"frequency_hz": float("nan")}, "frequency_hz must be finite"),
+        ({"lift_height_m": 0.2}, "lift_height_m = 0.2 is outside"),
+        ({"speed_m_s": -0.1}, "speed_m_s"),
+        ({"duty_factor": 0.95}, "duty_factor"),
+        ({"gait": "gallop"}, "unknown gait 'gallop'"),
+        ({"stance_width_m": "wide"}, "stance_width_m must be a float"),
+        # In range, but the legs cannot reach it (gait-core's workspace check).
+        ({"stance_width_m": 0.18, "stance_height_m": 0.11}, "out of reach"),
+    ],
+)
+def test_bad_parameters_are_stopped_on_the_driver(change, needle):
+    p = dataclasses.replace(S.GaitParams(), **change)
+    calls = []
+
+    class Recording(S.SerialRunner):
+        def map(self, fn, c):
+            calls.append(c)
+            return super().map(fn, c)
+
+    with pytest.raises(hx.HexapodError, match=needle):
+        S.search(generations=1, population=2, seconds=WALK_S, start=p, runner=Recording())
+    assert calls == []  # not one walk started
+    with pytest.raises(hx.HexapodError, match=needle):
+        S.evaluate(p, seconds=WALK_S)
+
+
+def test_bad_search_arguments():
+    with pytest.raises(hx.HexapodError, match="unknown gait parameter"):
+        S.GaitParams.from_dict({"lift": 0.02})
+    for kw, needle in [
+        ({"generations": 0}, "generations"),
+        ({"population": 1}, "population"),
+        ({"seconds": float("nan")}, "seconds"),
+        ({"seed": -1}, "seed"),
+        ({"preset": "quick"}, "preset"),
+        ({"noise": 2.0}, "noise"),
+        ({"sigma": 0.0}, "sigma"),
+    ]:
+        with pytest.raises(hx.HexapodError, match=needle):
+            S.search(**{"generations": 1, "population": 2, "seconds": WALK_S, **kw})
+    with pytest.raises(hx.HexapodError, match="unknown engine option"):
+        hx.Walker("tripod", engine={"lift": 0.02})
+    with pytest.raises(hx.HexapodError, match="lift height"):
+        hx.Walker("tripod", engine={"lift_height_m": 11.0})
+    with pytest.raises(hx.HexapodError, match="finite"):
+        hx.GaitEngine("tripod", engine={"stand_height_m": float("nan")})
+    with pytest.raises(TypeError, match="must be a float"):
+        hx.VecWalker(2, "tripod", engine={"stand_height_m": "high"})
+
+
+@pytest.fixture(scope="module")
+def local_ray():
+    """A local Ray with 2 CPUs, shut down even when a test fails."""
+    runner = RayRunner(2)
+    try:
+        yield runner
+    finally:
+        runner.shutdown()
+    assert not ray.is_initialized()
+
+
+def test_ray_search_equals_serial_and_beats_the_default(local_ray):
+    kw = dict(generations=2, population=4, seconds=WALK_S, seed=0)
+    serial = S.search(**kw)
+    on_ray = S.search(runner=local_ray, **kw)
+    assert local_ray.workers == 2
+    assert json.dumps(on_ray, sort_keys=True) == json.dumps(serial, sort_keys=True)
+    assert len(serial["generations"]) == 2
+    assert all(len(g["candidates"]) == 4 for g in serial["generations"])
+    best, default = serial["best"], serial["default"]
+    assert best["metrics"]["falls"] == 0
+    assert best["metrics"]["speed_m_s"] >= 0.85 * 0.10
+    assert best["metrics"]["cost_of_transport"] < default["metrics"]["cost_of_transport"]
+    # The best is a candidate of its generation, with the metrics a fresh walk gives.
+    g = serial["generations"][best["generation"]]
+    assert {k: best[k] for k in ("params", "metrics", "objective")} in g["candidates"]
+    again = S.evaluate(S.GaitParams.from_dict(best["params"]), seconds=WALK_S, seed=0)
+    assert again == best["metrics"]
+
+
+def test_a_dead_worker_is_retried(local_ray, tmp_path):
+    marker = str(tmp_path / "died-once")
+
+    def dies_once(x):
+        if not os.path.exists(marker):
+            open(marker, "w").close()
+            os._exit(1)  # the worker process dies mid-task
+        return 2 * x
+
+    assert local_ray.map(dies_once, [{"x": 1}, {"x": 2}]) == [2, 4]
+    assert os.path.exists(marker)
+
+    def always_dies(x):
+        os._exit(1)
+
+    no_retry = RayRunner(max_retries=0)  # joins the running Ray
+    with pytest.raises(ray.exceptions.RayError):
+        no_retry.map(always_dies, [{"x": 1}])
+    assert ray.is_initialized()  # a joined runner does not shut Ray down
+
+
+def test_rollouts_in_ray_actors_equal_serial(local_ray):
+    env = hx.envs.HexapodWalkEnv()
+    a_n, o_n = env.action_space.shape[0], env.observation_space.shape[0]
+    rng = np.random.default_rng(0)
+    policy = linear_policy(0.01 * rng.standard_normal((a_n, o_n)), np.array([0.1, 0.0, 0.05]),
+                           env.action_space.low, env.action_space.high)
+    seeds = [0, 1, 2]
+    par = rollouts(policy, seeds, workers=2, max_steps=60)
+    ser = serial_rollouts(policy, seeds, max_steps=60)
+    assert [e["seed"] for e in par] == seeds
+    for p, s in zip(par, ser):
+        assert np.array_equal(p["observations"], s["observations"])
+        assert np.array_equal(p["rewards"], s["rewards"])
+        assert p["observations"].shape == (61, o_n)
+    # Seeds matter: the episodes differ.
+    assert not np.array_equal(ser[0]["observations"], ser[1]["observations"])
+    with pytest.raises(hx.HexapodError, match="seeds"):
+        rollouts(policy, [], workers=2)
+    with pytest.raises(hx.HexapodError, match="weights"):
+        linear_policy(np.zeros(3))
+
+
+def test_example_gives_the_same_json_with_1_and_2_workers(tmp_path):
+    out = {}
+    for n in (1, 2):
+        path = tmp_path / f"w{n}.json"
+        cmd = [sys.executable, str(ROOT / "examples/python/ray_search.py"), "--workers", str(n),
+               "--generations", "2", "--population", "3", "--seconds", "1", "--seed", "5",
+               "--json", str(path)]
+        env = dict(os.environ)
+        env.pop("RAY_ADDRESS", None)
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=env)
+        assert proc.returncode == 0, proc.stderr
+        out[n] = path.read_text()
+        assert path.with_suffix(".svg").exists()
+    assert out[1] == out[2]
+    h = json.loads(out[1])
+    assert set(h) == {"config", "default", "generations", "best"}
+    assert h["config"]["seed"] == 5 and "workers" not in h["config"]
+    # Bad input: a clear message, exit 2, before Ray starts.
+    bad = subprocess.run([sys.executable, str(ROOT / "examples/python/ray_search.py"), "--gait", "gallop",
+                          "--json", str(tmp_path / "x.json")], capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2 and "unknown gait 'gallop'" in bad.stderr
+    assert "Ray" not in bad.stdout
+
+
+def test_the_package_imports_without_ray_cma_or_tqdm():
+    # ARCHITECTURE.md: only search and distributed use them, when used.
+    code = (
+        "import sys\n"
+        "for m in ('ray', 'cma', 'tqdm'): sys.modules[m] = None\n"
+        "import pyhexapod, pyhexapod.search as S, pyhexapod.distributed as D\n"
+        "m = S.evaluate(S.GaitParams(), seconds=0.5)\n"
+        "assert m['falls'] == 0\n"
+        "try:\n"
+        "    D.RayRunner(1)\n"
+        "except pyhexapod.HexapodError as e:\n"
+        "    assert 'pip install pyhexapod[ray]' in str(e)\n"
+        "else:\n"
+        "    raise SystemExit('RayRunner without Ray')\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
