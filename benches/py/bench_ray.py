@@ -19,8 +19,7 @@ from pyhexapod.distributed import RayRunner
 
 
 def candidates(n: int, seed: int) -> list:
-    es = cma.CMAEvolutionStrategy(S._to_unit(S.GaitParams()).tolist(), 0.2,
-                                  {"seed": seed + 1, "popsize": n, "bounds": [0.0, 1.0], "verbose": -9})
+    es = S.new_cma(cma, S.GaitParams(), 0.2, n, seed)
     _, cands, ok = S._ask_feasible(es, n, S.GaitParams())
     return [c for c, f in zip(cands, ok) if f]
 

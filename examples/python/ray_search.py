@@ -14,6 +14,7 @@ workers. Needs ``pip install 'pyhexapod[ray,plot]'``.
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -30,7 +31,11 @@ def main() -> int:
     ap.add_argument("--seconds", type=float, default=4.0, help="length of each walk (s)")
     ap.add_argument("--seed", type=int, default=0, help="seeds CMA-ES and the walks' command noise")
     ap.add_argument("--speed", type=float, default=0.10, help="required forward speed (m/s)")
-    ap.add_argument("--gait", default="tripod", help=f"gait family: {', '.join(search.GAITS)}")
+    ap.add_argument("--gait", default="tripod",
+                    help=f"gait family: {', '.join(search.GAITS)} (the contralateral lag and the starting duty "
+                    "factor; the duty factor is searched, so wave searches the tripod's family from duty 5/6)")
+    ap.add_argument("--min-margin", type=float, default=None,
+                    help="smallest static stability margin a walk must keep at every tick (m; default: none)")
     ap.add_argument("--preset", default="accurate", help="physics preset: accurate or fast")
     ap.add_argument("--json", type=Path, default=Path("out/ray_search.json"))
     ap.add_argument("--no-figure", action="store_true", help="skip the figure (no matplotlib needed)")
@@ -42,11 +47,11 @@ def main() -> int:
         search.check_search(args.generations, args.population, args.seconds, args.seed, args.preset)
         if args.workers < 1:
             raise hx.HexapodError(f"--workers must be >= 1, got {args.workers}")
-    except hx.HexapodError as e:
+    except (hx.HexapodError, TypeError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
 
-    with RayRunner(args.workers) as runner:
+    with RayRunner(None if os.environ.get("RAY_ADDRESS") else args.workers) as runner:
         print(f"Ray: {runner.workers} CPUs; {args.generations} generations of {args.population} "
               f"{args.seconds:g} s walks")
         history = search.search(
@@ -56,6 +61,7 @@ def main() -> int:
             seed=args.seed,
             start=start,
             preset=args.preset,
+            min_margin_m=args.min_margin,
             runner=runner,
             progress=True,
         )

@@ -34,11 +34,14 @@ def test_readme_ray_search_example_runs():
     ns: dict = {}
     with contextlib.redirect_stdout(out):
         exec(compile(block, str(README), "exec"), ns)
-    assert "'cost_of_transport':" in out.getvalue()
-    best = ns["best"]
-    assert best["metrics"]["falls"] == 0 and best["metrics"]["speed_m_s"] > 0.085
-    # The search found a cheaper walk than the default's (1.3 at seed 0).
-    assert best["objective"] < 1.2 and best["generation"] is not None
+    lines = out.getvalue().splitlines()
+    assert "'cost_of_transport':" in lines[0]
+    h = ns["history"]
+    best, default = h["best"], h["default"]
+    assert lines[1] == f"{default['objective']} -> {best['objective']}"
+    assert best["metrics"]["falls"] == 0 and best["metrics"]["speed_m_s"] > 0.85 * 0.1
+    # The search found a cheaper walk than the default's.
+    assert best["objective"] < default["objective"] and best["generation"] is not None
     import ray
 
     assert not ray.is_initialized()  # the with block shut its Ray down

@@ -110,6 +110,23 @@ def test_objective_ranks_constraints_before_cost():
     assert S.objective(fell, 0.10) == 20.0
     assert S.objective(None, 0.10) == S.INFEASIBLE
     assert S.objective(dict(ok, cost_of_transport=9.9), 0.10) < S.objective(slow, 0.10)
+    assert S.objective(dict(ok, stability_margin_m=0.004), 0.10, min_margin_m=0.005) == pytest.approx(11.0)
+    assert S.objective(dict(ok, stability_margin_m=0.006), 0.10, min_margin_m=0.005) == 1.2
+    assert S.objective(dict(ok, stability_margin_m=-0.5), 0.10) == 1.2  # no constraint by default
+
+
+def test_a_margin_constraint_keeps_the_search_statically_stable():
+    h = S.search(generations=2, population=4, seconds=WALK_S, seed=0, min_margin_m=0.0)
+    best = h["best"]
+    assert h["config"]["min_margin_m"] == 0.0
+    assert best["metrics"]["stability_margin_m"] >= 0.0
+    assert best["objective"] < h["default"]["objective"]
+    unstable = [c for g in h["generations"] for c in g["candidates"]
+                if c["metrics"] is not None and c["metrics"]["stability_margin_m"] < 0.0]
+    assert unstable  # some candidates tip over the margin (3 of 8 here) ...
+    assert all(c["objective"] >= 10.0 for c in unstable)  # ... and rank after every stable one
+    with pytest.raises(hx.HexapodError, match="min_margin_m"):
+        S.search(generations=1, population=2, seconds=WALK_S, min_margin_m=float("nan"))
 
 
 @pytest.mark.parametrize(
@@ -120,7 +137,6 @@ def test_objective_ranks_constraints_before_cost():
         ({"speed_m_s": -0.1}, "speed_m_s"),
         ({"duty_factor": 0.95}, "duty_factor"),
         ({"gait": "gallop"}, "unknown gait 'gallop'"),
-        ({"stance_width_m": "wide"}, "stance_width_m must be a float"),
         # In range, but the legs cannot reach it (gait-core's workspace check).
         ({"stance_width_m": 0.18, "stance_height_m": 0.11}, "out of reach"),
     ],
@@ -141,6 +157,23 @@ def test_bad_parameters_are_stopped_on_the_driver(change, needle):
         S.evaluate(p, seconds=WALK_S)
 
 
+def test_a_parameter_of_the_wrong_type_is_a_type_error():
+    with pytest.raises(TypeError, match="stance_width_m must be a float"):
+        S.GaitParams(stance_width_m="wide").validate()  # type: ignore[arg-type]
+    with pytest.raises(hx.HexapodError, match="unknown gait"):
+        S.GaitParams(gait=["tripod"]).validate()  # type: ignore[arg-type]
+
+
+def test_the_frequency_walked_is_the_floor_or_the_strides():
+    # frequency_hz is gait-core's floor: above the stride-driven frequency
+    # (v duty / max stride = 0.1 * 0.5 / 0.06 = 0.833 Hz) it is walked,
+    # below it the stride sets the frequency.
+    fast = S.evaluate(S.GaitParams(frequency_hz=1.3), seconds=WALK_S, noise=0.0)
+    assert fast["frequency_hz"] == pytest.approx(1.3, abs=1e-6)
+    slow = S.evaluate(S.GaitParams(frequency_hz=0.5), seconds=WALK_S, noise=0.0)
+    assert slow["frequency_hz"] == pytest.approx(0.1 * 0.5 / 0.06, abs=0.01)
+
+
 def test_bad_search_arguments():
     with pytest.raises(hx.HexapodError, match="unknown gait parameter"):
         S.GaitParams.from_dict({"lift": 0.02})
@@ -149,6 +182,7 @@ def test_bad_search_arguments():
         ({"population": 1}, "population"),
         ({"seconds": float("nan")}, "seconds"),
         ({"seed": -1}, "seed"),
+        ({"seed": 2**32}, "seed"),
         ({"preset": "quick"}, "preset"),
         ({"noise": 2.0}, "noise"),
         ({"sigma": 0.0}, "sigma"),
@@ -163,6 +197,12 @@ def test_bad_search_arguments():
         hx.GaitEngine("tripod", engine={"stand_height_m": float("nan")})
     with pytest.raises(TypeError, match="must be a float"):
         hx.VecWalker(2, "tripod", engine={"stand_height_m": "high"})
+    with pytest.raises(hx.HexapodError, match="stand_height_m given twice"):
+        hx.GaitEngine("tripod", stand_height_m=0.09, engine={"stand_height_m": 0.1})
+    with pytest.raises(hx.HexapodError, match="control_dt_s"):
+        S.commands(S.GaitParams(), 1.0, 0, 0.0)
+    with pytest.raises(hx.HexapodError, match="speed_m_s"):
+        S.commands(S.GaitParams(speed_m_s=float("nan")), 1.0, 0, 0.01)
 
 
 @pytest.fixture(scope="module")
@@ -174,6 +214,29 @@ def local_ray():
     finally:
         runner.shutdown()
     assert not ray.is_initialized()
+
+
+def test_search_draws_again_what_the_legs_cannot_reach():
+    # Near the edge of reach about half of CMA-ES's draws are rejected by
+    # gait-core; they are drawn again, so every candidate is walked.
+    edge = S.GaitParams(stance_width_m=0.17, stance_height_m=0.085)
+    h = S.search(generations=1, population=8, seconds=0.5, start=edge, seed=1)
+    rows = h["generations"][0]["candidates"]
+    assert all(r["metrics"] is not None for r in rows)
+    es = S.new_cma(__import__("cma"), edge, 0.2, 8, 1)
+    first = [S._from_unit(x, edge) for x in es.ask()]
+    rejected = sum(not S._feasible(c) for c in first)
+    assert rejected >= 4, rejected  # the test's start is at the edge (5 of 8 here)
+    # A mapping is a start too.
+    assert S.search(generations=1, population=2, seconds=0.5, start=edge.to_dict(), seed=1)["default"] == h["default"]
+
+
+def test_search_leaves_numpy_global_random_state_alone():
+    np.random.seed(7)
+    a = np.random.rand()
+    np.random.seed(7)
+    S.search(generations=1, population=2, seconds=0.5, seed=3)
+    assert np.random.rand() == a
 
 
 def test_ray_search_equals_serial_and_beats_the_default(local_ray):
@@ -195,6 +258,22 @@ def test_ray_search_equals_serial_and_beats_the_default(local_ray):
     assert again == best["metrics"]
 
 
+def test_runners_keep_call_order_and_report_each_call(local_ray):
+    # Results in call order even when later calls finish first; done() once a
+    # call (what drives the progress bar).
+    import time
+
+    def slow_first(i):
+        time.sleep(0.3 if i == 0 else 0.0)
+        return i * i
+
+    calls = [{"i": i} for i in range(5)]
+    for runner in (local_ray, S.SerialRunner()):
+        ticks = []
+        assert runner.map(slow_first, calls, lambda: ticks.append(1)) == [0, 1, 4, 9, 16]
+        assert len(ticks) == 5
+
+
 def test_a_dead_worker_is_retried(local_ray, tmp_path):
     marker = str(tmp_path / "died-once")
 
@@ -211,9 +290,15 @@ def test_a_dead_worker_is_retried(local_ray, tmp_path):
         os._exit(1)
 
     no_retry = RayRunner(max_retries=0)  # joins the running Ray
+    os.remove(marker)
+    with pytest.raises(ray.exceptions.RayError):
+        no_retry.map(dies_once, [{"x": 1}])  # would succeed on a retry
     with pytest.raises(ray.exceptions.RayError):
         no_retry.map(always_dies, [{"x": 1}])
+    no_retry.shutdown()
     assert ray.is_initialized()  # a joined runner does not shut Ray down
+    with pytest.raises(hx.HexapodError, match="workers=3 cannot size"):
+        RayRunner(3)
 
 
 def test_rollouts_in_ray_actors_equal_serial(local_ray):

@@ -105,6 +105,16 @@ pub fn engine_config(
         config.limits.max_speed_m_s = arrays::finite("max_speed_m_s", v)? as f32;
     }
     if let Some(e) = engine {
+        for (key, given) in [
+            ("stand_height_m", stand_height_m),
+            ("max_speed_m_s", max_speed_m_s),
+        ] {
+            if given.is_some() && e.contains(key)? {
+                return Err(errors::GaitError::new_err(format!(
+                    "{key} given twice: as a keyword and in engine"
+                )));
+            }
+        }
         apply_engine_options(&mut config, e)?;
     }
     config.validate().map_err(errors::gait)?;
@@ -117,7 +127,7 @@ impl PyGaitEngine {
     /// max_speed_m_s: the command limit (gait-core's default is conservative; the simulated
     /// robot's walker uses 0.25); engine: a dict of walk parameters by name (stand_height_m,
     /// foot_radius_m, lift_height_m, lift_crispness, max_stride_m, min_frequency_hz,
-    /// swing_duration_s, max_speed_m_s), applied after the two keywords.
+    /// swing_duration_s, max_speed_m_s); a name given both ways is a GaitError.
     #[new]
     #[pyo3(signature = (gait = None, *, geometry = None, stand_height_m = None, max_speed_m_s = None,
         engine = None))]

@@ -150,7 +150,7 @@ impl PyWalker {
     /// dt_s / solver_iterations (SimConfig::with_dt); physics_steps_per_control replaces the
     /// preset's; None keeps the preset's value. engine: walk parameters by name, as
     /// GaitEngine's (e.g. {"lift_height_m": 0.03, "stand_height_m": 0.08}); out-of-range
-    /// values raise SimError naming the parameter.
+    /// values raise GaitError naming the parameter (KinematicsError when a foot cannot reach).
     #[new]
     #[pyo3(signature = (gait = None, *, urdf = None, urdf_path = None, preset = "accurate",
         dt_s = None, physics_steps_per_control = None, solver_iterations = None,
@@ -484,6 +484,11 @@ impl PyWalker {
     #[getter]
     fn stance<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<bool>> {
         out(py, &[6], self.inner.last_tick().stance.to_vec())
+    }
+    /// gait-core's stepping frequency at the last tick (Hz).
+    #[getter]
+    fn frequency_hz(&self) -> f64 {
+        self.inner.last_tick().frequency_hz as f64
     }
     /// True when the body is fallen (low, or rolled / pitched beyond 0.7 rad).
     #[getter]

@@ -37,9 +37,12 @@ def _ray() -> Any:
 class RayRunner:
     """Evaluates calls as Ray tasks, results in call order.
 
-    ``workers``: CPUs of a local Ray started here (None: all of this
-    machine's); ignored when joining a cluster (``address`` or the
-    ``RAY_ADDRESS`` environment variable), whose CPUs are all used.
+    ``workers``: CPUs of a new local Ray started here (None: all of this
+    machine's), even beside a ``ray start`` cluster on the same machine.
+    With ``address`` or the ``RAY_ADDRESS`` environment variable it joins
+    that cluster and uses all its CPUs; in a process where Ray already runs
+    it uses that Ray. Either way ``workers`` must then be None (a
+    HexapodError otherwise: it could not be honoured).
     ``max_retries``: re-runs of a task whose worker process died (Ray's
     system failures); exceptions raised by the evaluation itself are not
     retried, they are the caller's bad input. Use as a context manager, or
@@ -54,19 +57,31 @@ class RayRunner:
         self.max_retries = max_retries
         address = address or os.environ.get("RAY_ADDRESS")
         self._started = False
+        if workers is not None and (address or ray.is_initialized()):
+            where = f"the cluster at {address}" if address else "the Ray already running in this process"
+            raise HexapodError(f"workers={workers} cannot size {where}: pass workers=None to use all its CPUs")
         if not ray.is_initialized():
             if address:
                 ray.init(address=address, log_to_driver=False)
             else:
-                ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
+                # "local": a new Ray, not one a `ray start` left on this machine.
+                ray.init(address="local", num_cpus=workers, include_dashboard=False, log_to_driver=False)
                 self._started = True
         self.workers = int(ray.cluster_resources().get("CPU", 1))
         self._ray = ray
 
-    def map(self, fn: Callable[..., Any], calls: Sequence[Dict[str, Any]]) -> List[Any]:
-        """``[fn(**c) for c in calls]`` as Ray tasks (one CPU each), in call order."""
+    def map(
+        self, fn: Callable[..., Any], calls: Sequence[Dict[str, Any]], done: Optional[Callable[[], None]] = None
+    ) -> List[Any]:
+        """``[fn(**c) for c in calls]`` as Ray tasks (one CPU each), in call
+        order whatever finishes first; ``done()`` as each one finishes."""
         task = self._ray.remote(num_cpus=1, max_retries=self.max_retries, retry_exceptions=False)(_call)
         refs = [task.remote(fn, c) for c in calls]
+        if done is not None:
+            pending = list(refs)
+            while pending:
+                ready, pending = self._ray.wait(pending, num_returns=1)
+                done()
         return self._ray.get(refs)
 
     def shutdown(self) -> None:
@@ -208,8 +223,10 @@ def rollouts(
     finally:
         for a in pool:
             ray.kill(a)
-    out: List[Optional[Dict[str, Any]]] = [None] * len(seeds)
-    for i, eps in enumerate(done):
+    out: List[Dict[str, Any]] = [{}] * len(seeds)
+    for i, (eps, part) in enumerate(zip(done, parts)):
+        if len(eps) != len(part):
+            raise HexapodError(f"rollout worker {i} returned {len(eps)} episodes for {len(part)} seeds")
         for k, ep in enumerate(eps):
             out[i + k * n] = ep
-    return [e for e in out if e is not None]
+    return out

@@ -151,9 +151,10 @@ def search_history(history: Mapping[str, Any], path: Optional[PathLike] = None, 
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     gens = history["generations"]
     g = [row["generation"] for row in gens]
-    for row in gens:
+    for i, row in enumerate(gens):
         ys = [c["objective"] for c in row["candidates"] if c["objective"] < 10.0]
-        ax.plot([row["generation"]] * len(ys), ys, ".", color="0.6", ms=5)
+        label = "candidates (speed met, no fall)" if i == 0 else None
+        ax.plot([row["generation"]] * len(ys), ys, ".", color="0.6", ms=5, label=label)
     ax.plot(g, [row["best_so_far"] for row in gens], "-o", color="C0", label="best so far")
     d = history["default"]["objective"]
     if d < 10.0:

@@ -37,6 +37,7 @@ __all__ = [
     "check_search",
     "commands",
     "evaluate",
+    "new_cma",
     "objective",
     "search",
 ]
@@ -63,7 +64,9 @@ RANGES: Dict[str, Tuple[float, float]] = {
 }
 
 #: The parameters :func:`search` varies (the speed is the requirement, the
-#: gait family is chosen by the caller).
+#: gait family is chosen by the caller; as the duty factor is searched, the
+#: family only sets the contralateral lag and the starting duty, so "wave"
+#: searches the same family as "tripod" from another start).
 SEARCHED: Tuple[str, ...] = (
     "frequency_hz",
     "duty_factor",
@@ -72,6 +75,9 @@ SEARCHED: Tuple[str, ...] = (
     "stance_height_m",
 )
 
+
+#: The simulated walker's speed limit (sim-rapier's ``WalkerConfig``).
+WALKER_SPEED_LIMIT_M_S = 0.25
 
 #: Default command noise of a walk (:func:`commands`): 5 % of the speed and
 #: 0.05 rad/s of yaw rate, standard deviations.
@@ -89,9 +95,11 @@ class GaitParams:
     limit at 0.25 m/s), so ``GaitParams()`` walks as ``Walker("tripod")``.
 
     - ``speed_m_s``: forward speed command.
-    - ``frequency_hz``: stepping frequency, gait-core's ``min_frequency_hz``
-      (the engine steps faster only if a stance stroke would exceed its
-      0.06 m ``max_stride_m``).
+    - ``frequency_hz``: the stepping frequency's floor, gait-core's
+      ``min_frequency_hz``: the engine steps at it unless a stance stroke
+      would then exceed 0.06 m (``max_stride_m``), when it steps faster
+      (at 0.1 m/s and duty 1/2, 0.83 Hz): the metrics' ``frequency_hz`` is
+      the frequency walked.
     - ``duty_factor``: fraction of the cycle in stance; None is the gait's own.
     - ``lift_height_m``: peak foot lift in swing.
     - ``stance_width_m``: horizontal distance of a neutral foot from its coxa
@@ -122,18 +130,19 @@ class GaitParams:
         return cls(**dict(d))
 
     def validate(self) -> "GaitParams":
-        """Checks every parameter (types, NaN, :data:`RANGES`, the gait name)
-        and that gait-core accepts the combination (the feet can reach their
+        """Checks every parameter (NaN, :data:`RANGES`, the gait name) and
+        that gait-core accepts the combination (the feet can reach their
         workspace). Raises HexapodError (a GaitError from gait-core) naming
-        the problem; returns self."""
-        if self.gait not in GAITS:
+        the problem, TypeError for a value that is not a number (the
+        package's rule for wrong types); returns self."""
+        if not isinstance(self.gait, str) or self.gait not in GAITS:
             raise HexapodError(f"unknown gait {self.gait!r} (known: {', '.join(GAITS)})")
         for name, (lo, hi) in RANGES.items():
             v = getattr(self, name)
             if name == "duty_factor" and v is None:
                 continue
             if isinstance(v, bool) or not isinstance(v, (int, float)):
-                raise HexapodError(f"{name} must be a float, got {type(v).__name__}")
+                raise TypeError(f"{name} must be a float, got {type(v).__name__}")
             if not math.isfinite(v):
                 raise HexapodError(f"{name} must be finite, got {v}")
             if not lo <= v <= hi:
@@ -181,8 +190,16 @@ def commands(
     """The (N, 3) command sequence of a walk: forward at ``params.speed_m_s``
     with seeded operator noise, an Ornstein-Uhlenbeck process of time
     constant ``tau_s``: the speed varies by ``noise`` of itself (standard
-    deviation) and the yaw rate by ``noise`` rad/s. ``noise=0`` walks
-    straight at constant speed (the seed is then unused)."""
+    deviation) and the yaw rate by ``noise`` rad/s. Like a joystick, the
+    noisy speed saturates at 0 and at the walker's limit (0.25 m/s; at the
+    default noise only a command of 0.22 m/s or more reaches it, 3 standard
+    deviations). ``noise=0`` walks straight at constant speed (the seed is
+    then unused)."""
+    params.validate()
+    _check_walk(seconds, seed, noise, "accurate")
+    for name, v in (("control_dt_s", control_dt_s), ("tau_s", tau_s)):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not (1e-4 <= v <= 10.0):
+            raise HexapodError(f"{name} must be in [1e-4, 10] s, got {v!r}")
     n = int(round(seconds / control_dt_s))
     cmd = np.zeros((n, 3))
     cmd[:, 0] = params.speed_m_s
@@ -190,15 +207,15 @@ def commands(
         rng = np.random.default_rng(seed)
         cmd[:, 0] *= 1.0 + noise * _noise(rng, n, control_dt_s, tau_s)
         cmd[:, 2] = noise * _noise(rng, n, control_dt_s, tau_s)
-        np.clip(cmd[:, 0], 0.0, RANGES["speed_m_s"][1], out=cmd[:, 0])
+        np.clip(cmd[:, 0], 0.0, WALKER_SPEED_LIMIT_M_S, out=cmd[:, 0])
     return cmd
 
 
 def _check_walk(seconds: float, seed: int, noise: float, preset: str) -> None:
     if isinstance(seconds, bool) or not isinstance(seconds, (int, float)) or not (0.1 <= seconds <= 600.0):
         raise HexapodError(f"seconds must be in [0.1, 600], got {seconds!r}")
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise HexapodError(f"seed must be an int >= 0, got {seed!r}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not (0 <= seed < 2**32):
+        raise HexapodError(f"seed must be an int in [0, 2**32), got {seed!r}")
     if isinstance(noise, bool) or not isinstance(noise, (int, float)) or not (0.0 <= noise <= 0.5):
         raise HexapodError(f"noise must be in [0, 0.5], got {noise!r}")
     if preset not in ("accurate", "fast"):
@@ -224,6 +241,7 @@ def evaluate(
       1 if the simulation stopped (diverged);
     - ``heading_drift_deg``: |measured heading - the commanded yaw rate's
       integral| at the end;
+    - ``frequency_hz``: the stepping frequency at the end of the walk;
     - ``energy_j``, ``distance_m``; ``stopped``: why the walk stopped early,
       or None.
 
@@ -246,6 +264,7 @@ def evaluate(
         "stability_margin_m": s["stability_margin_m"][0],
         "falls": int(s["falls"]) + (1 if stopped else 0),
         "heading_drift_deg": abs(s["final_heading_error_deg"]),
+        "frequency_hz": w.frequency_hz,
         "energy_j": s["mechanical_energy_j"],
         "distance_m": s["distance_m"],
         "stopped": stopped,
@@ -257,19 +276,29 @@ def evaluate(
 INFEASIBLE = 100.0
 
 
-def objective(metrics: Optional[Mapping[str, Any]], required_speed_m_s: float, tolerance: float = TOLERANCE) -> float:
+def objective(
+    metrics: Optional[Mapping[str, Any]],
+    required_speed_m_s: float,
+    tolerance: float = TOLERANCE,
+    min_margin_m: Optional[float] = None,
+) -> float:
     """What :func:`search` minimises: the cost of transport of a walk without
-    a fall that reaches ``(1 - tolerance)`` of the required speed; otherwise
-    10 plus penalties (10 per fall, 100 per m/s of missing speed), so that
-    every walking candidate that meets the constraints beats every one that
-    does not. None (gait-core rejected the parameters) is :data:`INFEASIBLE`."""
+    a fall that reaches ``(1 - tolerance)`` of the required speed (and, with
+    ``min_margin_m``, whose smallest static stability margin is at least
+    that); otherwise 10 plus penalties (10 per fall, 100 per m/s of missing
+    speed, 1000 per m of missing margin), so that every walking candidate
+    that meets the constraints beats every one that does not. None
+    (gait-core rejected the parameters) is :data:`INFEASIBLE`."""
     if metrics is None:
         return INFEASIBLE
     cot = metrics["cost_of_transport"]
     short = max(0.0, (1.0 - tolerance) * required_speed_m_s - metrics["speed_m_s"])
-    if metrics["falls"] == 0 and short == 0.0 and cot is not None:
+    unsafe = 0.0
+    if min_margin_m is not None:
+        unsafe = max(0.0, min_margin_m - metrics["stability_margin_m"])
+    if metrics["falls"] == 0 and short == 0.0 and unsafe == 0.0 and cot is not None:
         return float(cot)
-    return 10.0 + 10.0 * metrics["falls"] + 100.0 * short
+    return 10.0 + 10.0 * metrics["falls"] + 100.0 * short + 1000.0 * unsafe
 
 
 class SerialRunner:
@@ -277,9 +306,16 @@ class SerialRunner:
 
     workers = 1
 
-    def map(self, fn: Callable[..., Any], calls: Sequence[Dict[str, Any]]) -> List[Any]:
-        """``[fn(**c) for c in calls]``, in order."""
-        return [fn(**c) for c in calls]
+    def map(
+        self, fn: Callable[..., Any], calls: Sequence[Dict[str, Any]], done: Optional[Callable[[], None]] = None
+    ) -> List[Any]:
+        """``[fn(**c) for c in calls]``, in order; ``done()`` after each call."""
+        out = []
+        for c in calls:
+            out.append(fn(**c))
+            if done is not None:
+                done()
+        return out
 
 
 def _to_unit(p: GaitParams) -> np.ndarray:
@@ -333,6 +369,23 @@ def check_search(
         raise HexapodError(f"tolerance must be in [0, 1), got {tolerance!r}")
 
 
+def new_cma(cma: Any, start: GaitParams, sigma: float, population: int, seed: int) -> Any:
+    """CMA-ES at ``start`` in the unit box, drawing from its own generator
+    (``numpy.random.default_rng(seed)``): cma's ``seed`` option would reseed
+    NumPy's global generator, which anything else in the process may draw
+    from between generations."""
+    rng = np.random.default_rng(seed)
+
+    def randn(*shape: int) -> np.ndarray:
+        return rng.standard_normal(shape)
+
+    return cma.CMAEvolutionStrategy(
+        _to_unit(start).tolist(),
+        sigma,
+        {"randn": randn, "popsize": population, "bounds": [0.0, 1.0], "verbose": -9},
+    )
+
+
 #: Draws per candidate before an infeasible one is kept (scored INFEASIBLE).
 RESAMPLES = 30
 
@@ -361,9 +414,10 @@ def search(
     population: int = 8,
     seconds: float = 4.0,
     seed: int = 0,
-    start: Optional[GaitParams] = None,
+    start: Optional[GaitParams | Mapping[str, Any]] = None,
     sigma: float = 0.2,
     tolerance: float = TOLERANCE,
+    min_margin_m: Optional[float] = None,
     noise: float = NOISE,
     preset: str = "accurate",
     runner: Any = None,
@@ -371,7 +425,8 @@ def search(
 ) -> Dict[str, Any]:
     """CMA-ES over :data:`SEARCHED` (scaled to [0, 1] by :data:`RANGES`) for
     the lowest cost of transport at ``start.speed_m_s`` without a fall
-    (:func:`objective`), each generation's ``population`` candidates walked
+    (and, with ``min_margin_m``, statically stable by that margin at every
+    tick: :func:`objective`), each generation's ``population`` candidates walked
     for ``seconds`` with the same walk ``seed`` (common random numbers: they
     meet the same noise) by ``runner`` (default :class:`SerialRunner`).
 
@@ -385,30 +440,35 @@ def search(
     except ImportError as e:
         raise HexapodError("the gait search needs cma: pip install pyhexapod[ray]") from e
 
-    start = start or GaitParams()
+    if start is None:
+        start = GaitParams()
+    elif not isinstance(start, GaitParams):
+        start = GaitParams.from_dict(start)
     start.validate()
     check_search(generations, population, seconds, seed, preset, noise=noise, sigma=sigma, tolerance=tolerance)
+    if min_margin_m is not None and (
+        isinstance(min_margin_m, bool)
+        or not isinstance(min_margin_m, (int, float))
+        or not (-0.1 <= min_margin_m <= 0.1)
+    ):
+        raise HexapodError(f"min_margin_m must be in [-0.1, 0.1] m or None, got {min_margin_m!r}")
     runner = runner or SerialRunner()
-    walk = {"seconds": seconds, "seed": seed, "noise": noise, "preset": preset}
+    walk = {"seconds": float(seconds), "seed": int(seed), "noise": float(noise), "preset": preset}
     v_req = start.speed_m_s
 
     def record(p: GaitParams, m: Optional[Dict[str, Any]]) -> Dict[str, Any]:
-        return {"params": p.to_dict(), "metrics": m, "objective": objective(m, v_req, tolerance)}
+        return {"params": p.to_dict(), "metrics": m, "objective": objective(m, v_req, tolerance, min_margin_m)}
 
     default = record(start, runner.map(evaluate, [dict(params=start, **walk)])[0])
-    # cma: seed 0 means "from the clock", so the search seed is seed + 1.
-    es = cma.CMAEvolutionStrategy(
-        _to_unit(start).tolist(),
-        sigma,
-        {"seed": seed + 1, "popsize": population, "bounds": [0.0, 1.0], "verbose": -9},
-    )
+    es = new_cma(cma, start, sigma, population, int(seed))
     bar = _bar(generations * population) if progress else None
     history: List[Dict[str, Any]] = []
     best = default
     for g in range(generations):
         xs, cands, ok = _ask_feasible(es, population, start)
         calls = [dict(params=c, **walk) for c, f in zip(cands, ok) if f]
-        results = iter(runner.map(evaluate, calls))
+        tick = (lambda: bar.update(1)) if bar is not None else None
+        results = iter(runner.map(evaluate, calls, tick))
         rows = [record(c, next(results) if f else None) for c, f in zip(cands, ok)]
         es.tell(xs, [r["objective"] for r in rows])
         gen_best = min(rows, key=lambda r: r["objective"])
@@ -417,7 +477,7 @@ def search(
         history.append({"generation": g, "candidates": rows, "best_objective": gen_best["objective"],
                         "best_so_far": best["objective"]})
         if bar is not None:
-            bar.update(population)
+            bar.update(population - len(calls))  # the infeasible ones, not walked
             bar.set_postfix(best=f"{best['objective']:.3f}")
     if bar is not None:
         bar.close()
@@ -427,6 +487,7 @@ def search(
             "population": population,
             "sigma": sigma,
             "tolerance": tolerance,
+            "min_margin_m": min_margin_m,
             "required_speed_m_s": v_req,
             "searched": list(SEARCHED),
             "ranges": {k: list(v) for k, v in RANGES.items()},
