@@ -9,7 +9,9 @@ Starts a local Ray with --workers CPUs, or joins the cluster at RAY_ADDRESS
 (--json: the default parameters' metrics, every candidate's parameters and
 metrics per generation, the best) and a figure of best-so-far against
 generation next to it (.svg). The same seed gives the same JSON with 1 or N
-workers. Needs ``pip install 'pyhexapod[ray,plot]'``.
+workers. --obstacles 0.015 walks every candidate over the same seeded slats
+(up to 15 mm high) instead of flat ground; --min-margin 0 also requires
+static stability at every tick. Needs ``pip install 'pyhexapod[ray,plot]'``.
 """
 
 import argparse
@@ -36,6 +38,8 @@ def main() -> int:
                     "factor; the duty factor is searched, so wave searches the tripod's family from duty 5/6)")
     ap.add_argument("--min-margin", type=float, default=None,
                     help="smallest static stability margin a walk must keep at every tick (m; default: none)")
+    ap.add_argument("--obstacles", type=float, default=0.0,
+                    help="walk over seeded slats up to this high (m, at most 0.03; default 0: flat ground)")
     ap.add_argument("--preset", default="accurate", help="physics preset: accurate or fast")
     ap.add_argument("--json", type=Path, default=Path("out/ray_search.json"))
     ap.add_argument("--no-figure", action="store_true", help="skip the figure (no matplotlib needed)")
@@ -44,7 +48,8 @@ def main() -> int:
     # Every argument is checked here, before Ray starts.
     try:
         start = search.GaitParams(speed_m_s=args.speed, gait=args.gait).validate()
-        search.check_search(args.generations, args.population, args.seconds, args.seed, args.preset)
+        search.check_search(args.generations, args.population, args.seconds, args.seed, args.preset,
+                            obstacles_m=args.obstacles)
         if args.workers < 1:
             raise hx.HexapodError(f"--workers must be >= 1, got {args.workers}")
     except (hx.HexapodError, TypeError) as e:
@@ -62,6 +67,7 @@ def main() -> int:
             start=start,
             preset=args.preset,
             min_margin_m=args.min_margin,
+            obstacles_m=args.obstacles,
             runner=runner,
             progress=True,
         )

@@ -86,6 +86,32 @@ def test_evaluation_is_pure_and_seeded():
     assert set(a) >= {"speed_m_s", "cost_of_transport", "stability_margin_m", "falls", "heading_drift_deg"}
 
 
+def test_obstacles_are_seeded_slats_that_a_low_swing_cannot_cross():
+    w = hx.Walker("tripod")
+    a = S.place_obstacles(w, 0.02, 3, 1.0)
+    assert S.place_obstacles(hx.Walker("tripod"), 0.02, 3, 1.0) == a
+    assert S.place_obstacles(hx.Walker("tripod"), 0.02, 4, 1.0) != a
+    xs = [x for x, _ in a]
+    assert xs[0] == 0.12 and xs[-1] < 1.0
+    assert all(0.05 <= b - c <= 0.09 for c, b in zip(xs, xs[1:]))
+    assert all(0.01 <= h <= 0.02 for _, h in a)
+    # The slats are drawn from their own stream: a seed's noise is unchanged.
+    p = S.GaitParams()
+    flat = S.evaluate(p, seconds=WALK_S, seed=2)
+    assert S.evaluate(p, seconds=WALK_S, seed=2, obstacles_m=0.0) == flat
+    # Over 15 mm slats a 12 mm swing stalls while the default 38 mm one walks
+    # about a tenth slower than on flat ground (0.087 against 0.097 m/s); on flat
+    # ground both walk.
+    low, high = S.GaitParams(lift_height_m=0.012), S.GaitParams(lift_height_m=0.038)
+    rough = {lift: S.evaluate(q, seconds=4.0, seed=0, obstacles_m=0.015) for lift, q in ((12, low), (38, high))}
+    smooth = {lift: S.evaluate(q, seconds=4.0, seed=0) for lift, q in ((12, low), (38, high))}
+    assert rough[12]["speed_m_s"] < 0.3 * rough[38]["speed_m_s"]
+    assert rough[38]["speed_m_s"] > 0.85 * smooth[38]["speed_m_s"]
+    assert smooth[12]["speed_m_s"] > 0.9 * smooth[38]["speed_m_s"]
+    with pytest.raises(hx.HexapodError, match="obstacles_m"):
+        S.evaluate(p, seconds=WALK_S, obstacles_m=0.05)
+
+
 def test_command_noise_has_its_size():
     p = S.GaitParams(speed_m_s=0.1)
     c = S.commands(p, 200.0, 0, 0.01, noise=0.1, tau_s=0.5)

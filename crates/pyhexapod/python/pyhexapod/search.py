@@ -38,6 +38,7 @@ __all__ = [
     "commands",
     "evaluate",
     "new_cma",
+    "place_obstacles",
     "objective",
     "search",
 ]
@@ -211,7 +212,7 @@ def commands(
     return cmd
 
 
-def _check_walk(seconds: float, seed: int, noise: float, preset: str) -> None:
+def _check_walk(seconds: float, seed: int, noise: float, preset: str, obstacles_m: float = 0.0) -> None:
     if isinstance(seconds, bool) or not isinstance(seconds, (int, float)) or not (0.1 <= seconds <= 600.0):
         raise HexapodError(f"seconds must be in [0.1, 600], got {seconds!r}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not (0 <= seed < 2**32):
@@ -220,6 +221,31 @@ def _check_walk(seconds: float, seed: int, noise: float, preset: str) -> None:
         raise HexapodError(f"noise must be in [0, 0.5], got {noise!r}")
     if preset not in ("accurate", "fast"):
         raise HexapodError(f"unknown preset {preset!r} (accurate, fast)")
+    if isinstance(obstacles_m, bool) or not isinstance(obstacles_m, (int, float)) or not (0.0 <= obstacles_m <= MAX_OBSTACLE_M):
+        raise HexapodError(f"obstacles_m must be in [0, {MAX_OBSTACLE_M}] m, got {obstacles_m!r}")
+
+
+#: Tallest slat :func:`evaluate` places (m): about the robot's lift range.
+MAX_OBSTACLE_M = 0.03
+
+
+def place_obstacles(walker: Walker, height_m: float, seed: int, length_m: float) -> List[Tuple[float, float]]:
+    """Seeded slats across the walk's path, fixed boxes 20 mm deep and 0.8 m
+    wide: the first 0.12 m ahead of the body, then one every 0.05-0.09 m up
+    to ``length_m``, each of height uniform in [1/2, 1] x ``height_m``. They
+    are drawn from a stream of their own (``default_rng([seed, 1])``), so
+    the command noise of a seed is the same with and without them. Returns
+    each slat's (x, height)."""
+    rng = np.random.default_rng([int(seed), 1])
+    x0, y0, _ = walker.position_m
+    slats = []
+    x = 0.12
+    while x < length_m:
+        h = float(height_m * rng.uniform(0.5, 1.0))
+        walker.add_wall([x0 + x, y0, h / 2.0], [0.01, 0.4, h / 2.0])
+        slats.append((x, h))
+        x += float(rng.uniform(0.05, 0.09))
+    return slats
 
 
 def evaluate(
@@ -229,9 +255,11 @@ def evaluate(
     *,
     noise: float = NOISE,
     preset: str = "accurate",
+    obstacles_m: float = 0.0,
 ) -> Dict[str, Any]:
-    """One seeded physics walk of ``seconds`` with ``params``; returns its
-    metrics:
+    """One seeded physics walk of ``seconds`` with ``params``, on flat ground
+    or, with ``obstacles_m`` > 0, over seeded slats up to that high
+    (:func:`place_obstacles`); returns its metrics:
 
     - ``speed_m_s``: mean speed along the body's x axis;
     - ``cost_of_transport``: servo work over m g times the path (None on a
@@ -249,9 +277,12 @@ def evaluate(
     metrics (bit for bit) in any process."""
     p = params if isinstance(params, GaitParams) else GaitParams.from_dict(params)
     p.validate()
-    _check_walk(seconds, seed, noise, preset)
+    _check_walk(seconds, seed, noise, preset, obstacles_m)
     w = Walker(p.gait_object(), preset=preset, engine=p.engine_options())
     cmd = commands(p, seconds, int(seed), w.control_dt_s, noise=noise)
+    if obstacles_m > 0.0:
+        # Slats over 1.5x the path at the commanded speed, and at least 0.3 m.
+        place_obstacles(w, float(obstacles_m), int(seed), max(0.3, 1.5 * p.speed_m_s * seconds))
     stopped = None
     try:
         w.run(cmd, record=False)
@@ -356,10 +387,11 @@ def check_search(
     noise: float = NOISE,
     sigma: float = 0.2,
     tolerance: float = TOLERANCE,
+    obstacles_m: float = 0.0,
 ) -> None:
     """The argument checks of :func:`search` (a HexapodError naming the bad
     one), for callers that check before they start Ray."""
-    _check_walk(seconds, seed, noise, preset)
+    _check_walk(seconds, seed, noise, preset, obstacles_m)
     for name, v, lo in (("generations", generations, 1), ("population", population, 2)):
         if isinstance(v, bool) or not isinstance(v, int) or not (lo <= v <= 10_000):
             raise HexapodError(f"{name} must be an int in [{lo}, 10000], got {v!r}")
@@ -420,6 +452,7 @@ def search(
     min_margin_m: Optional[float] = None,
     noise: float = NOISE,
     preset: str = "accurate",
+    obstacles_m: float = 0.0,
     runner: Any = None,
     progress: bool = False,
 ) -> Dict[str, Any]:
@@ -428,7 +461,8 @@ def search(
     (and, with ``min_margin_m``, statically stable by that margin at every
     tick: :func:`objective`), each generation's ``population`` candidates walked
     for ``seconds`` with the same walk ``seed`` (common random numbers: they
-    meet the same noise) by ``runner`` (default :class:`SerialRunner`).
+    meet the same noise and, with ``obstacles_m``, the same slats) by
+    ``runner`` (default :class:`SerialRunner`).
 
     Everything is checked before the first walk: a bad argument or start is
     a HexapodError. Returns the history: ``config``, ``default`` (the
@@ -445,7 +479,8 @@ def search(
     elif not isinstance(start, GaitParams):
         start = GaitParams.from_dict(start)
     start.validate()
-    check_search(generations, population, seconds, seed, preset, noise=noise, sigma=sigma, tolerance=tolerance)
+    check_search(generations, population, seconds, seed, preset, noise=noise, sigma=sigma, tolerance=tolerance,
+                 obstacles_m=obstacles_m)
     if min_margin_m is not None and (
         isinstance(min_margin_m, bool)
         or not isinstance(min_margin_m, (int, float))
@@ -453,7 +488,8 @@ def search(
     ):
         raise HexapodError(f"min_margin_m must be in [-0.1, 0.1] m or None, got {min_margin_m!r}")
     runner = runner or SerialRunner()
-    walk = {"seconds": float(seconds), "seed": int(seed), "noise": float(noise), "preset": preset}
+    walk = {"seconds": float(seconds), "seed": int(seed), "noise": float(noise), "preset": preset,
+            "obstacles_m": float(obstacles_m)}
     v_req = start.speed_m_s
 
     def record(p: GaitParams, m: Optional[Dict[str, Any]]) -> Dict[str, Any]:
