@@ -4,8 +4,9 @@ CMA-ES search over them, run serially or on Ray workers.
 :func:`evaluate` is the unit of work: a :class:`GaitParams` and a seed in, a
 dict of metrics out (speed, cost of transport, stability margin, falls,
 heading drift). It is pure: the walk is deterministic physics and the seed
-only draws the command noise, so the same parameters and seed give the same
-metrics in any process on any machine with the same wheel.
+only draws the command noise (and, over rough ground, the slats), so the
+same parameters and seed give the same metrics in any process on any
+machine with the same wheel.
 
 :func:`search` asks CMA-ES (the ``cma`` package) for a population of
 candidates per generation, evaluates them with a runner (:class:`SerialRunner`
@@ -38,8 +39,8 @@ __all__ = [
     "commands",
     "evaluate",
     "new_cma",
-    "place_obstacles",
     "objective",
+    "place_obstacles",
     "search",
 ]
 
