@@ -21,7 +21,7 @@ from pyhexapod import search as S
 ray = pytest.importorskip("ray")
 pytest.importorskip("cma")
 
-from pyhexapod.distributed import RayRunner, linear_policy, rollouts, serial_rollouts  # noqa: E402
+from pyhexapod.distributed import RayRunner, RolloutPool, linear_policy, rollouts, serial_rollouts  # noqa: E402
 
 WALK_S = 2.0
 
@@ -347,6 +347,50 @@ def test_rollouts_in_ray_actors_equal_serial(local_ray):
         rollouts(policy, [], workers=2)
     with pytest.raises(hx.HexapodError, match="weights"):
         linear_policy(np.zeros(3))
+    with pytest.raises(hx.HexapodError, match="one callable per seed"):
+        rollouts([policy], seeds, workers=2)
+
+
+def test_a_rollout_pool_plays_one_policy_per_seed_and_keeps_its_actors(local_ray):
+    env = hx.envs.HexapodWalkEnv()
+    low, high = env.action_space.low, env.action_space.high
+    a_n, o_n = env.action_space.shape[0], env.observation_space.shape[0]
+    still = linear_policy(np.zeros((a_n, o_n)), None, low, high)
+    walk = linear_policy(np.zeros((a_n, o_n)), np.array([0.1, 0.0, 0.0]), low, high)
+    seeds = [5, 5, 6]
+    with RolloutPool(2, max_steps=40) as pool:
+        first = pool.run([still, walk, walk], seeds)
+        again = pool.run([still, walk, walk], seeds)  # the same actors, envs reset by seed
+        actors = list(pool._pool)
+    assert pool._pool == [] and len(actors) == 2
+    ser = serial_rollouts([still, walk, walk], seeds, max_steps=40)
+    for p, q, s in zip(first, again, ser):
+        assert np.array_equal(p["observations"], s["observations"]) and np.array_equal(q["rewards"], s["rewards"])
+    # Seed 5 standing and walking: the same start, different walks.
+    assert np.array_equal(first[0]["observations"][0], first[1]["observations"][0])
+    assert first[1]["observations"][-1][0] > first[0]["observations"][-1][0] + 0.02
+    with pytest.raises(hx.HexapodError, match="closed"):
+        pool.run(still, [1])
+
+
+def test_ars_example_learns_the_same_with_1_and_2_workers(tmp_path):
+    out = {}
+    for n in (1, 2):
+        path = tmp_path / f"ars{n}.json"
+        cmd = [sys.executable, str(ROOT / "examples/python/ray_ars.py"), "--workers", str(n), "--iterations", "2",
+               "--directions", "2", "--steps", "30", "--eval", "2", "--seed", "3", "--json", str(path)]
+        env = dict(os.environ)
+        env.pop("RAY_ADDRESS", None)
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=env)
+        assert proc.returncode == 0, proc.stderr
+        out[n] = path.read_text()
+    assert out[1] == out[2]
+    h = json.loads(out[1])
+    assert [r["iteration"] for r in h["history"]] == [0, 1, 2]
+    assert np.any(np.array(h["weights"]) != 0.0)  # the policy moved
+    bad = subprocess.run([sys.executable, str(ROOT / "examples/python/ray_ars.py"), "--top", "9", "--directions", "2"],
+                         capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2 and "--top (9) must be at most --directions (2)" in bad.stderr
 
 
 def test_example_gives_the_same_json_with_1_and_2_workers(tmp_path):

@@ -5,9 +5,10 @@
   (``ray.init()`` with ``workers`` CPUs) or on an existing cluster
   (``RAY_ADDRESS`` or ``address=``). A task whose worker dies is retried
   (``max_retries``); one that still fails raises, nothing is dropped.
-- :class:`RolloutWorker` / :func:`rollouts`: Gymnasium environments of this
-  package inside Ray actors, each stepping its own env with a NumPy policy
-  and sending back whole episodes. The pattern of Ray's own env runners
+- :class:`RolloutPool` / :func:`rollouts`: Gymnasium environments of this
+  package inside Ray actors, each stepping its own env with NumPy policies
+  (one for all episodes, or one per episode as random search needs) and
+  sending back whole episodes. The pattern of Ray's own env runners
   (RLlib's ``EnvRunner``): no torch needed here; RLlib users register the
   env instead (``docs/scaling.md``).
 
@@ -17,13 +18,13 @@ Ray is imported when a runner or a worker is made, not with this module.
 from __future__ import annotations
 
 import os
-from typing import Any, Callable, Dict, List, Optional, Sequence
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from ._pyhexapod import HexapodError
 
-__all__ = ["RayRunner", "RolloutWorker", "rollouts", "serial_rollouts", "linear_policy"]
+__all__ = ["RayRunner", "RolloutPool", "RolloutWorker", "linear_policy", "rollouts", "serial_rollouts"]
 
 
 def _ray() -> Any:
@@ -148,10 +149,13 @@ def _episode(env: Any, policy: Callable[[np.ndarray], np.ndarray], seed: int, ma
     }
 
 
+Policy = Callable[[np.ndarray], np.ndarray]
+
+
 class RolloutWorker:
     """One Gymnasium env (``gym.make(env_id, **env_kwargs)``) kept alive
-    between episodes; :meth:`episodes` plays one episode per seed with a
-    policy. Plain Python here; :func:`rollouts` runs it as a Ray actor."""
+    between episodes; :meth:`episodes` plays one episode per (policy, seed)
+    pair. Plain Python here; :class:`RolloutPool` runs it as Ray actors."""
 
     def __init__(self, env_id: str = "pyhexapod/HexapodWalk-v0", env_kwargs: Optional[Dict[str, Any]] = None) -> None:
         import gymnasium as gym
@@ -160,25 +164,37 @@ class RolloutWorker:
 
         self.env = gym.make(env_id, **(env_kwargs or {}))
 
-    def episodes(self, policy: Callable[[np.ndarray], np.ndarray], seeds: Sequence[int], max_steps: int) -> List[Dict[str, Any]]:
-        """One episode per seed (reset with it), at most ``max_steps`` steps each."""
-        return [_episode(self.env, policy, int(s), max_steps) for s in seeds]
+    def episodes(self, jobs: Sequence[Tuple[Policy, int]], max_steps: int) -> List[Dict[str, Any]]:
+        """One episode per (policy, seed): reset with the seed, at most ``max_steps`` steps."""
+        return [_episode(self.env, policy, int(s), max_steps) for policy, s in jobs]
 
     def close(self) -> None:
         self.env.close()
 
 
-def _check_rollouts(seeds: Sequence[int], max_steps: int) -> List[int]:
+def _positive(name: str, v: Any) -> int:
+    if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+        raise HexapodError(f"{name} must be an int >= 1, got {v!r}")
+    return v
+
+
+def _jobs(policy: Union[Policy, Sequence[Policy]], seeds: Sequence[int], max_steps: int) -> List[Tuple[Policy, int]]:
+    """(policy, seed) pairs, every argument checked: one policy for all seeds or one per seed."""
     seeds = list(seeds)
     if not seeds or any(isinstance(s, bool) or not isinstance(s, (int, np.integer)) or s < 0 for s in seeds):
         raise HexapodError(f"seeds must be a non-empty list of ints >= 0, got {seeds!r}")
-    if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
-        raise HexapodError(f"max_steps must be an int >= 1, got {max_steps!r}")
-    return [int(s) for s in seeds]
+    _positive("max_steps", max_steps)
+    if callable(policy):
+        policies: List[Policy] = [policy] * len(seeds)
+    else:
+        policies = list(policy)
+        if len(policies) != len(seeds) or not all(callable(p) for p in policies):
+            raise HexapodError(f"policy must be a callable or one callable per seed ({len(seeds)}), got {len(policies)}")
+    return list(zip(policies, [int(s) for s in seeds]))
 
 
 def serial_rollouts(
-    policy: Callable[[np.ndarray], np.ndarray],
+    policy: Union[Policy, Sequence[Policy]],
     seeds: Sequence[int],
     *,
     max_steps: int = 200,
@@ -186,16 +202,72 @@ def serial_rollouts(
     env_kwargs: Optional[Dict[str, Any]] = None,
 ) -> List[Dict[str, Any]]:
     """The episodes of :func:`rollouts`, in this process with one env."""
-    seeds = _check_rollouts(seeds, max_steps)
+    jobs = _jobs(policy, seeds, max_steps)
     w = RolloutWorker(env_id, env_kwargs)
     try:
-        return w.episodes(policy, seeds, max_steps)
+        return w.episodes(jobs, max_steps)
     finally:
         w.close()
 
 
+class RolloutPool:
+    """``workers`` Ray actors, each holding one env for as long as the pool
+    lives (an env and a worker process are made once, not per batch).
+    :meth:`run` deals (policy, seed) jobs round robin and returns the
+    episodes in job order, equal to :func:`serial_rollouts` since each
+    episode depends only on its policy and seed. An actor whose process
+    dies is restarted once and its batch retried. Needs Ray initialised
+    (e.g. inside ``with RayRunner(...)``); a context manager."""
+
+    def __init__(
+        self,
+        workers: int = 2,
+        *,
+        max_steps: int = 200,
+        env_id: str = "pyhexapod/HexapodWalk-v0",
+        env_kwargs: Optional[Dict[str, Any]] = None,
+    ) -> None:
+        _positive("workers", workers)
+        _positive("max_steps", max_steps)
+        ray = _ray()
+        if not ray.is_initialized():
+            raise HexapodError("Ray is not initialised: call ray.init() or use RayRunner first")
+        self._ray = ray
+        self.max_steps = max_steps
+        actor = ray.remote(num_cpus=1, max_restarts=1, max_task_retries=1)(RolloutWorker)
+        self._pool = [actor.remote(env_id, env_kwargs) for _ in range(workers)]
+
+    def run(self, policy: Union[Policy, Sequence[Policy]], seeds: Sequence[int]) -> List[Dict[str, Any]]:
+        """One episode per seed, with ``policy`` (one for all) or one policy per seed."""
+        if not self._pool:
+            raise HexapodError("the rollout pool is closed")
+        jobs = _jobs(policy, seeds, self.max_steps)
+        n = min(len(self._pool), len(jobs))
+        parts = [jobs[i::n] for i in range(n)]
+        done = self._ray.get([a.episodes.remote(part, self.max_steps) for a, part in zip(self._pool, parts)])
+        out: List[Dict[str, Any]] = [{}] * len(jobs)
+        for i, (eps, part) in enumerate(zip(done, parts)):
+            if len(eps) != len(part):
+                raise HexapodError(f"rollout worker {i} returned {len(eps)} episodes for {len(part)} jobs")
+            for k, ep in enumerate(eps):
+                out[i + k * n] = ep
+        return out
+
+    def close(self) -> None:
+        """Ends the actors."""
+        for a in self._pool:
+            self._ray.kill(a)
+        self._pool = []
+
+    def __enter__(self) -> "RolloutPool":
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+
 def rollouts(
-    policy: Callable[[np.ndarray], np.ndarray],
+    policy: Union[Policy, Sequence[Policy]],
     seeds: Sequence[int],
     *,
     workers: int = 2,
@@ -203,30 +275,8 @@ def rollouts(
     env_id: str = "pyhexapod/HexapodWalk-v0",
     env_kwargs: Optional[Dict[str, Any]] = None,
 ) -> List[Dict[str, Any]]:
-    """One episode per seed, played by ``workers`` Ray actors each holding
-    its own env (seeds dealt round robin); episodes come back in seed order,
-    equal to :func:`serial_rollouts` since each episode depends only on its
-    seed. Needs Ray initialised (e.g. inside ``with RayRunner(...)``); an
-    actor whose process dies is restarted and its task retried."""
-    seeds = _check_rollouts(seeds, max_steps)
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise HexapodError(f"workers must be an int >= 1, got {workers!r}")
-    ray = _ray()
-    if not ray.is_initialized():
-        raise HexapodError("Ray is not initialised: call ray.init() or use RayRunner first")
-    actor = ray.remote(num_cpus=1, max_restarts=1, max_task_retries=1)(RolloutWorker)
-    n = min(workers, len(seeds))
-    pool = [actor.remote(env_id, env_kwargs) for _ in range(n)]
-    try:
-        parts = [seeds[i::n] for i in range(n)]
-        done = ray.get([a.episodes.remote(policy, part, max_steps) for a, part in zip(pool, parts)])
-    finally:
-        for a in pool:
-            ray.kill(a)
-    out: List[Dict[str, Any]] = [{}] * len(seeds)
-    for i, (eps, part) in enumerate(zip(done, parts)):
-        if len(eps) != len(part):
-            raise HexapodError(f"rollout worker {i} returned {len(eps)} episodes for {len(part)} seeds")
-        for k, ep in enumerate(eps):
-            out[i + k * n] = ep
-    return out
+    """One episode per seed on a :class:`RolloutPool` of ``min(workers,
+    len(seeds))`` actors made for this call (keep a pool for many batches)."""
+    jobs = _jobs(policy, seeds, max_steps)
+    with RolloutPool(min(_positive("workers", workers), len(jobs)), max_steps=max_steps, env_id=env_id, env_kwargs=env_kwargs) as pool:
+        return pool.run([p for p, _ in jobs], [s for _, s in jobs])
