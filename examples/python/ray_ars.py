@@ -10,8 +10,14 @@ The policy maps the normalised observation (the 48 walker values and the
 target velocity) to the body command, clipped to the action space. Each
 iteration draws ``--directions`` perturbations of the weights, plays each
 with + and - on the same env seed, steps along the best ``--top`` of them
-(ARS V2-t: observation mean and spread from every state seen), and then
-scores the new policy on ``--eval`` fixed seeds. The same seed gives the same
+(ARS V2-t: observations normalised by the mean and spread of every state
+of the perturbed rollouts so far, added after each update), and then scores
+the new policy on ``--eval`` fixed seeds. Departures from the paper: the
+first statistics come from the zero policy's episodes on the evaluation
+seeds (the paper starts from mean 0, spread 1), and a spread under 0.01 counts
+as 0.01 (the paper adds a small epsilon): components that hardly move
+while standing (the body pose and velocity among them) would otherwise
+be scaled up a hundredfold and more when walking starts. The same seed gives the same
 JSON with 1 or N workers: each episode depends only on its policy and seed.
 Needs ``pip install 'pyhexapod[ray]'``; no torch.
 """
@@ -31,8 +37,13 @@ import pyhexapod as hx
 from pyhexapod.distributed import RayRunner, RolloutPool, linear_policy
 
 
+#: Smallest spread an observation component is divided by.
+MIN_STD = 1e-2
+
+
 class Normaliser:
-    """Running mean and spread of the observations (Welford), in a fixed order."""
+    """Running mean and spread of the observations (Welford), in a fixed
+    order; spreads under :data:`MIN_STD` count as it."""
 
     def __init__(self, n: int) -> None:
         self.count = 0
@@ -49,7 +60,7 @@ class Normaliser:
     def std(self) -> np.ndarray:
         if self.count < 2:
             return np.ones_like(self.mean)
-        return np.maximum(np.sqrt(self.m2 / (self.count - 1)), 1e-2)
+        return np.maximum(np.sqrt(self.m2 / (self.count - 1)), MIN_STD)
 
 
 def policy(m: np.ndarray, norm: Normaliser, low: np.ndarray, high: np.ndarray) -> Any:
@@ -85,7 +96,7 @@ def ars(pool: RolloutPool, *, iterations: int, directions: int, top: int, step: 
         eps = pool.run(pols, [s for s in seeds for _ in (0, 1)])
         r = np.array([e["return"] for e in eps]).reshape(directions, 2)
         best = np.argsort(-np.max(r, axis=1), kind="stable")[:top]
-        sigma = float(np.std(r[best])) or 1.0
+        sigma = float(np.std(r[best])) or 1.0  # all returns equal: a step of `step`
         m = m + step / (top * sigma) * np.einsum("k,kij->ij", r[best, 0] - r[best, 1], deltas[best])
         for e in eps:
             norm.add(e["observations"])
@@ -125,8 +136,10 @@ def main() -> int:
     env = hx.envs.HexapodWalkEnv()
     obs_n, act_n = env.observation_space.shape[0], env.action_space.shape[0]
     low, high = env.action_space.low, env.action_space.high
-    with RayRunner(None if os.environ.get("RAY_ADDRESS") else args.workers) as runner:
-        with RolloutPool(min(args.workers, runner.workers), max_steps=args.steps) as pool:
+    cluster = bool(os.environ.get("RAY_ADDRESS"))
+    with RayRunner(None if cluster else args.workers) as runner:
+        # On a cluster every CPU plays; locally --workers (the results do not depend on it).
+        with RolloutPool(runner.workers if cluster else args.workers, max_steps=args.steps) as pool:
             out = ars(pool, iterations=args.iterations, directions=args.directions, top=top, step=args.step_size,
                       noise=args.noise, evals=args.eval, seed=args.seed, obs_n=obs_n, act_n=act_n, low=low,
                       high=high, progress=True)

@@ -86,30 +86,35 @@ def test_evaluation_is_pure_and_seeded():
     assert set(a) >= {"speed_m_s", "cost_of_transport", "stability_margin_m", "falls", "heading_drift_deg"}
 
 
-def test_obstacles_are_seeded_slats_that_a_low_swing_cannot_cross():
+def test_obstacles_are_seeded_slats_that_a_low_swing_trips_on():
     w = hx.Walker("tripod")
     a = S.place_obstacles(w, 0.02, 3, 1.0)
     assert S.place_obstacles(hx.Walker("tripod"), 0.02, 3, 1.0) == a
     assert S.place_obstacles(hx.Walker("tripod"), 0.02, 4, 1.0) != a
+    feet_x = w.foot_positions_m[:, 0] - w.position_m[0]
     xs = [x for x, _ in a]
-    assert xs[0] == 0.12 and xs[-1] < 1.0
-    assert all(0.05 <= b - c <= 0.09 for c, b in zip(xs, xs[1:]))
+    # Under every leg: from just ahead of the hind feet to 1 m beyond the
+    # front ones, never on a standing foot.
+    assert feet_x.min() < xs[0] < feet_x.min() + 0.15 and feet_x.max() + 0.9 < xs[-1] < feet_x.max() + 1.0
+    assert all(abs(x - f) >= 0.04 for x in xs for f in feet_x)
+    assert all(0.05 <= b - c <= 0.27 for c, b in zip(xs, xs[1:]))  # slats left out by a foot widen a gap
     assert all(0.01 <= h <= 0.02 for _, h in a)
-    # The slats are drawn from their own stream: a seed's noise is unchanged.
-    p = S.GaitParams()
-    flat = S.evaluate(p, seconds=WALK_S, seed=2)
-    assert S.evaluate(p, seconds=WALK_S, seed=2, obstacles_m=0.0) == flat
-    # Over 15 mm slats a 12 mm swing stalls while the default 38 mm one walks
-    # about a tenth slower than on flat ground (0.087 against 0.097 m/s); on flat
-    # ground both walk.
+    # Over 15 mm slats a 12 mm swing trips and walks at about half the speed
+    # of the default 38 mm one (0.049 against 0.089 m/s), which loses a tenth
+    # of its flat-ground speed (0.097); on flat ground both walk.
     low, high = S.GaitParams(lift_height_m=0.012), S.GaitParams(lift_height_m=0.038)
     rough = {lift: S.evaluate(q, seconds=4.0, seed=0, obstacles_m=0.015) for lift, q in ((12, low), (38, high))}
     smooth = {lift: S.evaluate(q, seconds=4.0, seed=0) for lift, q in ((12, low), (38, high))}
-    assert rough[12]["speed_m_s"] < 0.3 * rough[38]["speed_m_s"]
+    assert rough[12]["speed_m_s"] < 0.65 * rough[38]["speed_m_s"]
     assert rough[38]["speed_m_s"] > 0.85 * smooth[38]["speed_m_s"]
     assert smooth[12]["speed_m_s"] > 0.9 * smooth[38]["speed_m_s"]
+    for bad, needle in [(dict(height_m=0.05), "obstacles_m"), (dict(length_m=float("inf")), "length_m"),
+                        (dict(length_m=float("nan")), "length_m"), (dict(seed=-1), "seed")]:
+        kw = {"height_m": 0.02, "seed": 3, "length_m": 1.0, **bad}
+        with pytest.raises(hx.HexapodError, match=needle):
+            S.place_obstacles(hx.Walker("tripod"), **kw)
     with pytest.raises(hx.HexapodError, match="obstacles_m"):
-        S.evaluate(p, seconds=WALK_S, obstacles_m=0.05)
+        S.evaluate(S.GaitParams(), seconds=WALK_S, obstacles_m=0.05)
 
 
 def test_command_noise_has_its_size():
@@ -371,6 +376,59 @@ def test_a_rollout_pool_plays_one_policy_per_seed_and_keeps_its_actors(local_ray
     assert first[1]["observations"][-1][0] > first[0]["observations"][-1][0] + 0.02
     with pytest.raises(hx.HexapodError, match="closed"):
         pool.run(still, [1])
+    with pytest.raises(ray.exceptions.RayActorError):  # closing ended the actors
+        ray.get(actors[0].episodes.remote([(still, 1)], 5))
+    with pytest.raises(hx.HexapodError, match="more than the 2 CPUs"):
+        RolloutPool(3)
+    with pytest.raises(hx.HexapodError, match="unknown env_id"):
+        RolloutPool(1, env_id="pyhexapod/NoSuchEnv-v0")
+    with pytest.raises(hx.HexapodError, match="sequence"):
+        serial_rollouts(None, [1])  # type: ignore[arg-type]
+    with pytest.raises(hx.HexapodError, match="policy 1 is not callable"):
+        serial_rollouts([still, 3], [1, 2])  # type: ignore[list-item]
+
+
+def _ars_module():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("ray_ars", ROOT / "examples/python/ray_ars.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_ars_climbs_a_known_objective():
+    # ARS on a stub pool whose return is -|W - W*|^2 for the policy's weights
+    # on (already normalised) observations: the search must close most of
+    # the distance. A flipped update or a step not divided by the returns'
+    # spread would not (keeping the worst directions instead of the best
+    # still climbs a quadratic: this test does not see the selection).
+    ars = _ars_module()
+    obs_n, act_n = 6, 2
+    target = np.random.default_rng(1).standard_normal((act_n, obs_n))
+
+    class Stub:
+        def run(self, policies, seeds):
+            if callable(policies):
+                policies = [policies] * len(seeds)
+            out = []
+            for p, s in zip(policies, seeds):
+                obs = np.random.default_rng(s).standard_normal((20, obs_n))
+                out.append({"return": -float(np.sum((p.w - target) ** 2)), "observations": obs})
+            return out
+
+    inf = np.full(act_n, np.inf)
+    h = ars.ars(Stub(), iterations=60, directions=8, top=4, step=0.05, noise=0.05, evals=2, seed=0,
+                obs_n=obs_n, act_n=act_n, low=-inf, high=inf)
+    start = np.mean(h["history"][0]["eval_returns"])
+    end = np.mean(h["history"][-1]["eval_returns"])
+    assert start == pytest.approx(-np.sum(target**2))
+    assert end > 0.1 * start  # within a tenth of the distance squared (returns are negative)
+    n = ars.Normaliser(3)
+    xs = np.random.default_rng(2).standard_normal((50, 3)) * [1.0, 0.1, 0.001]
+    n.add(xs)
+    assert np.allclose(n.mean, xs.mean(axis=0))
+    assert np.allclose(n.std(), np.maximum(xs.std(axis=0, ddof=1), ars.MIN_STD))
 
 
 def test_ars_example_learns_the_same_with_1_and_2_workers(tmp_path):

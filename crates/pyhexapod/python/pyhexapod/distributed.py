@@ -187,9 +187,15 @@ def _jobs(policy: Union[Policy, Sequence[Policy]], seeds: Sequence[int], max_ste
     if callable(policy):
         policies: List[Policy] = [policy] * len(seeds)
     else:
-        policies = list(policy)
-        if len(policies) != len(seeds) or not all(callable(p) for p in policies):
+        try:
+            policies = list(policy)
+        except TypeError:
+            raise HexapodError(f"policy must be a callable or a sequence of them, got {policy!r}") from None
+        if len(policies) != len(seeds):
             raise HexapodError(f"policy must be a callable or one callable per seed ({len(seeds)}), got {len(policies)}")
+        bad = [i for i, p in enumerate(policies) if not callable(p)]
+        if bad:
+            raise HexapodError(f"policy {bad[0]} is not callable: {policies[bad[0]]!r}")
     return list(zip(policies, [int(s) for s in seeds]))
 
 
@@ -232,6 +238,18 @@ class RolloutPool:
         ray = _ray()
         if not ray.is_initialized():
             raise HexapodError("Ray is not initialised: call ray.init() or use RayRunner first")
+        cpus = int(ray.cluster_resources().get("CPU", 0))
+        if workers > cpus:
+            # An actor takes one CPU for its life: more than the cluster has would wait forever.
+            raise HexapodError(f"workers={workers} is more than the {cpus} CPUs of the Ray cluster")
+        import gymnasium as gym
+
+        import pyhexapod  # noqa: F401  (registers the envs here too)
+
+        try:
+            gym.spec(env_id)
+        except gym.error.Error as e:
+            raise HexapodError(f"unknown env_id {env_id!r}: {e}") from None
         self._ray = ray
         self.max_steps = max_steps
         actor = ray.remote(num_cpus=1, max_restarts=1, max_task_retries=1)(RolloutWorker)

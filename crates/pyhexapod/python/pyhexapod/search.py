@@ -230,21 +230,35 @@ def _check_walk(seconds: float, seed: int, noise: float, preset: str, obstacles_
 MAX_OBSTACLE_M = 0.03
 
 
+#: Half depth of a slat along the path (m), and the clearance kept between a
+#: slat's centre and a foot standing at the start (m).
+SLAT_HALF_DEPTH_M = 0.01
+SLAT_FOOT_CLEARANCE_M = 0.04
+
+
 def place_obstacles(walker: Walker, height_m: float, seed: int, length_m: float) -> List[Tuple[float, float]]:
-    """Seeded slats across the walk's path, fixed boxes 20 mm deep and 0.8 m
-    wide: the first 0.12 m ahead of the body, then one every 0.05-0.09 m up
-    to ``length_m``, each of height uniform in [1/2, 1] x ``height_m``. They
-    are drawn from a stream of their own (``default_rng([seed, 1])``), so
-    the command noise of a seed is the same with and without them. Returns
-    each slat's (x, height)."""
+    """Seeded slats across the walk's path under every leg: fixed boxes 20 mm
+    deep and 0.8 m wide, one every 0.05-0.09 m from just ahead of the hind
+    feet to ``length_m`` beyond the front feet, each of height uniform in
+    [1/2, 1] x ``height_m``; a slat that would lie within 4 cm of a foot
+    standing at the start is left out (the robot starts on flat ground).
+    They are drawn from a stream of their own (``default_rng([seed, 1])``),
+    so a seed's command noise is the same with and without them. Returns
+    each slat's (x from the body's start, height)."""
+    _check_walk(1.0, seed, 0.0, "accurate", height_m)
+    if isinstance(length_m, bool) or not isinstance(length_m, (int, float)) or not (0.0 < length_m <= 100.0):
+        raise HexapodError(f"length_m must be in (0, 100] m, got {length_m!r}")
     rng = np.random.default_rng([int(seed), 1])
     x0, y0, _ = walker.position_m
+    feet_x = walker.foot_positions_m[:, 0] - x0
     slats = []
-    x = 0.12
-    while x < length_m:
+    x = float(feet_x.min()) + SLAT_FOOT_CLEARANCE_M
+    end = float(feet_x.max()) + float(length_m)
+    while x < end:
         h = float(height_m * rng.uniform(0.5, 1.0))
-        walker.add_wall([x0 + x, y0, h / 2.0], [0.01, 0.4, h / 2.0])
-        slats.append((x, h))
+        if np.all(np.abs(feet_x - x) >= SLAT_FOOT_CLEARANCE_M):
+            walker.add_wall([x0 + x, y0, h / 2.0], [SLAT_HALF_DEPTH_M, 0.4, h / 2.0])
+            slats.append((x, h))
         x += float(rng.uniform(0.05, 0.09))
     return slats
 
@@ -282,7 +296,7 @@ def evaluate(
     w = Walker(p.gait_object(), preset=preset, engine=p.engine_options())
     cmd = commands(p, seconds, int(seed), w.control_dt_s, noise=noise)
     if obstacles_m > 0.0:
-        # Slats over 1.5x the path at the commanded speed, and at least 0.3 m.
+        # Slats over 1.5x the path at the commanded speed beyond the front feet, at least 0.3 m.
         place_obstacles(w, float(obstacles_m), int(seed), max(0.3, 1.5 * p.speed_m_s * seconds))
     stopped = None
     try:
