@@ -70,14 +70,15 @@ class RayRunner:
                 self._started = True
         self.workers = int(ray.cluster_resources().get("CPU", 1))
         self._ray = ray
+        # One remote function for the runner's life, not one per generation.
+        self._task = ray.remote(num_cpus=1, max_retries=max_retries, retry_exceptions=False)(_call)
 
     def map(
         self, fn: Callable[..., Any], calls: Sequence[Dict[str, Any]], done: Optional[Callable[[], None]] = None
     ) -> List[Any]:
         """``[fn(**c) for c in calls]`` as Ray tasks (one CPU each), in call
         order whatever finishes first; ``done()`` as each one finishes."""
-        task = self._ray.remote(num_cpus=1, max_retries=self.max_retries, retry_exceptions=False)(_call)
-        refs = [task.remote(fn, c) for c in calls]
+        refs = [self._task.remote(fn, c) for c in calls]
         if done is not None:
             pending = list(refs)
             while pending:
