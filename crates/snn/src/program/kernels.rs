@@ -52,7 +52,6 @@ fn with_taken<const N: usize, R>(
 }
 use crate::error::SnnError;
 use multiversion::multiversion;
-use wide::f64x4;
 
 pub(super) fn run<H>(
     op: &mut Op,
@@ -496,9 +495,8 @@ struct Part<'a> {
 ///
 /// [`neurons_body`] compiled for the CPU the code was built for and for
 /// AVX2, picked at run time ([`multiversion`]): with AVX2 the first pass of
-/// [`lif`] works on four neurons an instruction (`wide`'s `f64x4` in
-/// [`lif_marked4`] stays two SSE2 registers: `wide` picks its registers
-/// when it is compiled). The same arithmetic in the same order (no fused
+/// [`lif`] and its second pass's loop of [`lif_marked`] work on four
+/// neurons an instruction. The same arithmetic in the same order (no fused
 /// multiply-add), so the same bits.
 fn neurons(kind: NeuronKind, dt: f64, p: &mut Part) {
     #[cfg(test)]
@@ -563,7 +561,7 @@ struct LifParams {
     whole: f64,
     /// `expm1(-0 / tau_rc)`, no step (still refractory).
     none: f64,
-    /// `dt / tau_rc <= SMALL`: the second pass uses [`lif_marked4`].
+    /// `dt / tau_rc <= SMALL`: the second pass uses [`lif_marked`].
     small: bool,
     tau_rc: f64,
     tau_ref: f64,
@@ -621,10 +619,10 @@ fn lif_one(p: &LifParams, j: f64, out: &mut f64, v: &mut f64, r: &mut f64) {
 /// refractory, `delta_t = 0`) and do not spike: for them `expm1` has one of
 /// two arguments, computed once, and the first pass updates them with no
 /// branch (it vectorises). It marks the others (a spike, or a refractory
-/// period that ends within the step); the second pass steps those from
-/// their state before the step (kept in `scratch`), four at a time with
-/// [`lif_marked4`] when `dt / tau_rc <= SMALL`, else one at a time with
-/// [`lif_one`] (Nengo's step exactly).
+/// period that ends within the step) and leaves their state as it was; the
+/// second pass steps those, with [`lif_marked`] in a loop that vectorises
+/// when `dt / tau_rc <= SMALL`, else with [`lif_one`] (Nengo's step
+/// exactly).
 #[inline(always)]
 fn lif(
     p: &LifParams,
@@ -637,46 +635,51 @@ fn lif(
     let dt = p.dt;
     let n = j.len();
     let (out, v, r) = (&mut out[..n], &mut v[..n], &mut r[..n]);
-    let (whole, none) = (p.whole, p.none);
+    let (whole, none, min_v) = (p.whole, p.none, p.min_voltage);
     let Scratch {
-        v0,
-        r0,
         marked,
         idx,
+        js,
+        vs,
+        rs,
+        os,
+        libm,
     } = scratch;
-    // Room for the state before the step, saved by the first pass as it
-    // reads it (grown once; every entry is written before it is read).
-    if v0.len() < n {
-        v0.resize(n, 0.0);
-        r0.resize(n, 0.0);
-    }
     // Whole words of eight marks (the tail stays 0).
     marked.resize(n.div_ceil(8) * 8, 0);
     // Slices of one length, so the loop has no bounds checks and vectorises.
-    let (v0, r0, min_v) = (&mut v0[..n], &mut r0[..n], p.min_voltage);
     let marks = &mut marked[..n];
     for i in 0..n {
         let (vi, ri) = (v[i], r[i]);
-        v0[i] = vi;
-        r0[i] = ri;
         let ref_t = ri - dt;
         let left = dt - ref_t;
         // clip(left, 0, dt) is dt or 0 unless the period ends within the step.
         let is_whole = left >= dt;
         let e = if is_whole { whole } else { none };
         let volt = vi - (j[i] - vi) * e;
-        marks[i] = u8::from(!(is_whole || left <= 0.0) || volt > 1.0);
-        v[i] = if volt < min_v { min_v } else { volt };
-        r[i] = ref_t;
+        // `|`, not `||`: no branch.
+        let mark = !(is_whole | (left <= 0.0)) | (volt > 1.0);
+        marks[i] = u8::from(mark);
+        let floored = if volt < min_v { min_v } else { volt };
+        // A marked neuron keeps its state for the second pass.
+        v[i] = if mark { vi } else { floored };
+        r[i] = if mark { ri } else { ref_t };
         out[i] = 0.0;
     }
-    // The marked neurons' indices, eight marks at a time: a word with no
-    // mark is skipped, the others compacted with no branch per neuron (each
-    // index is written, the count moves past the marked ones). `idx` has
-    // room for every index and a word's writes past the last (grown once;
-    // each entry is written before it is read).
-    if idx.len() < n + 8 {
-        idx.resize(n + 8, 0);
+    // The marked neurons, gathered with their indices into lanes of their
+    // own: a word of eight marks with none is skipped; of the others the
+    // marks become the bits of one byte (each mark is 0 or 1, and the
+    // product moves byte `k`'s bit to bit `56 + k` with no carry), taken
+    // lowest first. The lanes have room for every neuron (grown once; each
+    // entry is written before it is read).
+    for buf in [&mut *js, &mut *vs, &mut *rs, &mut *os] {
+        if buf.len() < n {
+            buf.resize(n, 0.0);
+        }
+    }
+    if idx.len() < n {
+        idx.resize(n, 0);
+        libm.resize(n, 0);
     }
     let mut m = 0;
     for (w, bytes) in marked.chunks_exact(8).enumerate() {
@@ -684,95 +687,98 @@ fn lif(
             bytes[0], bytes[1], bytes[2], bytes[3], bytes[4], bytes[5], bytes[6], bytes[7],
         ]);
         if word != 0 {
-            for (k, &mark) in bytes.iter().enumerate() {
-                idx[m] = w * 8 + k;
-                m += usize::from(mark);
+            let mut bits = word.wrapping_mul(0x0102_0408_1020_4080) >> 56;
+            while bits != 0 {
+                let i = w * 8 + bits.trailing_zeros() as usize;
+                (idx[m], js[m], vs[m], rs[m]) = (i, j[i], v[i], r[i]);
+                m += 1;
+                bits &= bits - 1;
             }
         }
     }
-    let (idx, v0, r0) = (&idx[..m], &*v0, &*r0);
+    let idx = &idx[..m];
     if p.small {
-        // Gathered four at a time and stepped in the lanes of an f64x4 with
-        // no branch (four independent chains instead of one at a time).
-        for quad in idx.chunks(4) {
-            // Lanes built from the values (not through an array in memory);
-            // a short last group repeats its first neuron.
-            let at = |k: usize| quad.get(k).copied().unwrap_or(quad[0]);
-            let (a, b, c, d) = (at(0), at(1), at(2), at(3));
-            let (o, vn, rn, libm) = lif_marked4(
-                p,
-                f64x4::from([j[a], j[b], j[c], j[d]]),
-                f64x4::from([v0[a], v0[b], v0[c], v0[d]]),
-                f64x4::from([r0[a], r0[b], r0[c], r0[d]]),
-            );
-            let (o, vn, rn) = (o.to_array(), vn.to_array(), rn.to_array());
-            for (k, &i) in quad.iter().enumerate() {
-                if libm & (1 << k) != 0 {
-                    let (mut vi, mut ri) = (v0[i], r0[i]);
-                    lif_one(p, j[i], &mut out[i], &mut vi, &mut ri);
-                    v[i] = vi;
-                    r[i] = ri;
-                } else {
-                    (out[i], v[i], r[i]) = (o[k], vn[k], rn[k]);
-                }
+        // Stepped by a loop with no branch (it vectorises), scattered back.
+        let (js, vs, rs, os, libm) = (
+            &mut js[..m],
+            &mut vs[..m],
+            &mut rs[..m],
+            &mut os[..m],
+            &mut libm[..m],
+        );
+        for k in 0..m {
+            let (o, vn, rn, lm) = lif_marked(p, js[k], vs[k], rs[k]);
+            (os[k], vs[k], rs[k], libm[k]) = (o, vn, rn, u8::from(lm));
+        }
+        for (k, &i) in idx.iter().enumerate() {
+            if libm[k] != 0 {
+                lif_one(p, j[i], &mut out[i], &mut v[i], &mut r[i]);
+            } else {
+                (out[i], v[i], r[i]) = (os[k], vs[k], rs[k]);
             }
         }
     } else {
         for &i in idx {
-            let (mut vi, mut ri) = (v0[i], r0[i]);
-            lif_one(p, j[i], &mut out[i], &mut vi, &mut ri);
-            v[i] = vi;
-            r[i] = ri;
+            lif_one(p, j[i], &mut out[i], &mut v[i], &mut r[i]);
         }
     }
 }
 
-/// [`lif_one`] for four neurons of the second pass when `dt / tau_rc <=`
+/// [`lif_one`] for a neuron of the second pass when `dt / tau_rc <=`
 /// [`SMALL`]: `expm1` and `log1p` then have arguments of at most `SMALL`
 /// (the end of a refractory period: `|x| = delta_t / tau_rc`; a spike: the
 /// overshoot `(v - 1) / (J - 1)` is at most `1 - exp(-dt / tau_rc)` when the
 /// voltage before the step is at most 1), where [`expm1_small`] and
-/// [`log1p_small`] take the place of libm's. A spike with a larger argument
-/// (a voltage set above 1 from outside) takes libm's `log1p`. No branch
-/// that the data decides often.
+/// [`log1p_small`] take the place of libm's. Both are computed and one
+/// kept, with no branch, so a loop over neurons vectorises. `true` last
+/// for a spike with a larger argument (a voltage set above 1 from
+/// outside): that neuron takes libm's `log1p` ([`lif_one`]).
 #[inline(always)]
-fn lif_marked4(p: &LifParams, j: f64x4, v0: f64x4, r0: f64x4) -> (f64x4, f64x4, f64x4, u32) {
-    let (zero, one) = (f64x4::ZERO, f64x4::ONE);
-    let dt = f64x4::splat(p.dt);
-    let tau_rc = f64x4::splat(p.tau_rc);
+fn lif_marked(p: &LifParams, j: f64, v0: f64, r0: f64) -> (f64, f64, f64, bool) {
+    let dt = p.dt;
     let ref_t = r0 - dt;
     let left = dt - ref_t;
     // clip(left, 0, dt)
-    let delta = left
-        .simd_lt(zero)
-        .select(zero, left.simd_gt(dt).select(dt, left));
-    let partial = expm1_small(-delta / tau_rc);
-    let e = delta.simd_eq(dt).select(
-        f64x4::splat(p.whole),
-        delta.simd_eq(zero).select(f64x4::splat(p.none), partial),
-    );
+    let delta = if left < 0.0 {
+        0.0
+    } else if left > dt {
+        dt
+    } else {
+        left
+    };
+    let partial = expm1_small(-delta / p.tau_rc);
+    let e = if delta == dt {
+        p.whole
+    } else if delta == 0.0 {
+        p.none
+    } else {
+        partial
+    };
     let volt = v0 - (j - v0) * e;
-    let spiked = volt.simd_gt(one);
-    let z = -(volt - one) / (j - one);
-    let t_spike = dt + tau_rc * log1p_small(z);
-    let r = spiked.select(f64x4::splat(p.tau_ref) + t_spike, ref_t);
-    let min_v = f64x4::splat(p.min_voltage);
-    let floored = volt.simd_lt(min_v).select(min_v, volt);
-    let v = spiked.select(zero, floored);
-    let out = spiked.select(f64x4::splat(p.amplitude / p.dt), zero);
-    // A spike whose log1p argument is out of range goes to lif_one.
-    let libm = spiked & !z.abs().simd_le(f64x4::splat(SMALL));
-    (out, v, r, libm.to_bitmask())
+    let spiked = volt > 1.0;
+    let z = -(volt - 1.0) / (j - 1.0);
+    let t_spike = dt + p.tau_rc * log1p_small(z);
+    let r = if spiked { p.tau_ref + t_spike } else { ref_t };
+    let floored = if volt < p.min_voltage {
+        p.min_voltage
+    } else {
+        volt
+    };
+    let v = if spiked { 0.0 } else { floored };
+    let out = if spiked { p.amplitude / dt } else { 0.0 };
+    // A NaN argument is out of the series' range too.
+    let in_range = z.abs() <= SMALL;
+    (out, v, r, spiked & !in_range)
 }
 
 /// The bound on `|x|` of [`expm1_small`] and [`log1p_small`].
 pub(super) const SMALL: f64 = 1.0 / 16.0;
 
-/// `expm1(x)` for `|x| <= SMALL`, per lane: `x + x^2 (1/2! + x/3! + ... +
+/// `expm1(x)` for `|x| <= SMALL`: `x + x^2 (1/2! + x/3! + ... +
 /// x^7/9!)`. The first left-out term is below `4e-18 |x|`; the result is
 /// within one ulp of libm's (tested on the whole interval).
 #[inline(always)]
-pub(super) fn expm1_small(x: f64x4) -> f64x4 {
+pub(super) fn expm1_small(x: f64) -> f64 {
     const C: [f64; 8] = [
         1.0 / 2.0,
         1.0 / 6.0,
@@ -786,11 +792,11 @@ pub(super) fn expm1_small(x: f64x4) -> f64x4 {
     x + (x * x) * estrin8(&C, x)
 }
 
-/// `log1p(z)` for `|z| <= SMALL`, per lane: `z + z^2 (-1/2 + z/3 - ... +
+/// `log1p(z)` for `|z| <= SMALL`: `z + z^2 (-1/2 + z/3 - ... +
 /// z^11/13)`. The first left-out term is below `1.6e-17 |z|`; the result is
 /// within one ulp of libm's (tested on the whole interval).
 #[inline(always)]
-pub(super) fn log1p_small(z: f64x4) -> f64x4 {
+pub(super) fn log1p_small(z: f64) -> f64 {
     const C: [f64; 12] = [
         -1.0 / 2.0,
         1.0 / 3.0,
@@ -813,8 +819,8 @@ pub(super) fn log1p_small(z: f64x4) -> f64x4 {
 /// chain of depth 3 instead of Horner's 7 (the terms fall by `|x| <= SMALL`
 /// each, so the order of the sums does not reach the result's last bit).
 #[inline(always)]
-fn estrin8(c: &[f64; 8], x: f64x4) -> f64x4 {
-    let k = |i: usize| f64x4::splat(c[i]);
+fn estrin8(c: &[f64; 8], x: f64) -> f64 {
+    let k = |i: usize| c[i];
     let pair = |i: usize| k(i) + k(i + 1) * x;
     let x2 = x * x;
     (pair(0) + pair(2) * x2) + (pair(4) + pair(6) * x2) * (x2 * x2)
@@ -822,8 +828,8 @@ fn estrin8(c: &[f64; 8], x: f64x4) -> f64x4 {
 
 /// [`estrin8`] for 12 coefficients (depth 4 instead of 11).
 #[inline(always)]
-fn estrin12(c: &[f64; 12], x: f64x4) -> f64x4 {
-    let k = |i: usize| f64x4::splat(c[i]);
+fn estrin12(c: &[f64; 12], x: f64) -> f64 {
+    let k = |i: usize| c[i];
     let pair = |i: usize| k(i) + k(i + 1) * x;
     let x2 = x * x;
     let x4 = x2 * x2;
@@ -834,14 +840,17 @@ fn estrin12(c: &[f64; 12], x: f64x4) -> f64x4 {
 /// Buffers [`lif`] reuses from step to step.
 #[derive(Debug, Clone, Default)]
 pub(super) struct Scratch {
-    /// Voltages before the step.
-    v0: Vec<f64>,
-    /// Refractory times before the step.
-    r0: Vec<f64>,
     /// 1 for a neuron of the second pass.
     marked: Vec<u8>,
     /// The neurons of the second pass.
     idx: Vec<usize>,
+    /// Their input currents, voltages, refractory times, outputs, and 1
+    /// for one that takes libm's `log1p`, in lanes of their own.
+    js: Vec<f64>,
+    vs: Vec<f64>,
+    rs: Vec<f64>,
+    os: Vec<f64>,
+    libm: Vec<u8>,
 }
 
 /// Nengo's `LIFRate.step`.

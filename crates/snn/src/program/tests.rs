@@ -1400,15 +1400,11 @@ fn small_arguments() -> Vec<f64> {
 fn small_argument_expm1_and_log1p_are_within_one_ulp_of_libm() {
     let (mut worst_e, mut worst_l, mut exact) = (0, 0, 0usize);
     let xs = small_arguments();
-    for quad in xs.chunks_exact(4) {
-        let x4 = wide::f64x4::from([quad[0], quad[1], quad[2], quad[3]]);
-        let e = kernels::expm1_small(x4).to_array();
-        let l = kernels::log1p_small(x4).to_array();
-        for (k, &x) in quad.iter().enumerate() {
-            worst_e = worst_e.max(ulps(e[k], x.exp_m1()));
-            worst_l = worst_l.max(ulps(l[k], x.ln_1p()));
-            exact += usize::from(e[k] == x.exp_m1() && l[k] == x.ln_1p());
-        }
+    for &x in &xs {
+        let (e, l) = (kernels::expm1_small(x), kernels::log1p_small(x));
+        worst_e = worst_e.max(ulps(e, x.exp_m1()));
+        worst_l = worst_l.max(ulps(l, x.ln_1p()));
+        exact += usize::from(e == x.exp_m1() && l == x.ln_1p());
     }
     assert!(
         worst_e <= 1 && worst_l <= 1,
@@ -1422,7 +1418,8 @@ fn small_argument_expm1_and_log1p_are_within_one_ulp_of_libm() {
     );
     // Zero maps to zero (of either sign: the sign of a zero result is not
     // used, a zero argument takes the precomputed `none`).
-    let zeros = wide::f64x4::from([0.0, -0.0, 0.0, -0.0]);
-    assert_eq!(kernels::expm1_small(zeros).to_array(), [0.0; 4]);
-    assert_eq!(kernels::log1p_small(zeros).to_array(), [0.0; 4]);
+    for zero in [0.0, -0.0] {
+        assert_eq!(kernels::expm1_small(zero), 0.0);
+        assert_eq!(kernels::log1p_small(zero), 0.0);
+    }
 }
