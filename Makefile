@@ -50,8 +50,12 @@ py-install: $(VENV)/.installed
 
 # -p no:nengo: Nengo's pytest plugin (installed with nengo) needs pytest < 8;
 # it is only for Nengo's own suite (make nengo-suite, own venv).
+# pytest-xdist: PY_TEST_WORKERS processes (default one a core), a test file's
+# tests in one of them (--dist loadfile: a module's fixtures, such as the
+# local Ray of test_search, are made once).
+PY_TEST_WORKERS ?= auto
 py-test: py-install
-	$(VPY) -m pytest tests/python -q -p no:cacheprovider -p no:nengo
+	$(VPY) -m pytest tests/python -q -p no:cacheprovider -p no:nengo -n $(PY_TEST_WORKERS) --dist loadfile
 
 ## Nengo 4.1's own test suite (pytest --pyargs nengo, its plugin's
 ## nengo_simulator option, tests/nengo/pytest.ini) against
