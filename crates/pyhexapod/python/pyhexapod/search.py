@@ -180,6 +180,10 @@ def _noise(rng: np.random.Generator, n: int, dt_s: float, tau_s: float) -> np.nd
     return out
 
 
+#: Time constant of the command noise's Ornstein-Uhlenbeck process (s).
+TAU_S = 0.5
+
+
 def commands(
     params: GaitParams,
     seconds: float,
@@ -187,7 +191,7 @@ def commands(
     control_dt_s: float,
     *,
     noise: float = NOISE,
-    tau_s: float = 0.5,
+    tau_s: float = TAU_S,
 ) -> np.ndarray:
     """The (N, 3) command sequence of a walk: forward at ``params.speed_m_s``
     with seeded operator noise, an Ornstein-Uhlenbeck process of time
@@ -198,10 +202,16 @@ def commands(
     deviations). ``noise=0`` walks straight at constant speed (the seed is
     then unused)."""
     params.validate()
-    _check_walk(seconds, seed, noise, "accurate")
+    _check_seconds(seconds)
+    _check_seed(seed)
+    _check_noise(noise)
     for name, v in (("control_dt_s", control_dt_s), ("tau_s", tau_s)):
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not (1e-4 <= v <= 10.0):
-            raise HexapodError(f"{name} must be in [1e-4, 10] s, got {v!r}")
+        _check_number(name, v, 1e-4, 10.0, " s")
+    return _commands(params, seconds, seed, control_dt_s, noise, tau_s)
+
+
+def _commands(params: GaitParams, seconds: float, seed: int, control_dt_s: float, noise: float, tau_s: float) -> np.ndarray:
+    """:func:`commands` on checked arguments."""
     n = int(round(seconds / control_dt_s))
     cmd = np.zeros((n, 3))
     cmd[:, 0] = params.speed_m_s
@@ -213,17 +223,41 @@ def commands(
     return cmd
 
 
-def _check_walk(seconds: float, seed: int, noise: float, preset: str, obstacles_m: float = 0.0) -> None:
-    if isinstance(seconds, bool) or not isinstance(seconds, (int, float)) or not (0.1 <= seconds <= 600.0):
-        raise HexapodError(f"seconds must be in [0.1, 600], got {seconds!r}")
+def _check_number(name: str, v: Any, lo: float, hi: float, unit: str = "") -> None:
+    """``v`` is a number (not a bool) in ``[lo, hi]`` (NaN is not)."""
+    if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) or not (lo <= v <= hi):
+        raise HexapodError(f"{name} must be in [{lo:g}, {hi:g}]{unit}, got {v!r}")
+
+
+def _check_seconds(seconds: Any) -> None:
+    _check_number("seconds", seconds, 0.1, 600.0)
+
+
+def _check_seed(seed: Any) -> None:
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not (0 <= seed < 2**32):
         raise HexapodError(f"seed must be an int in [0, 2**32), got {seed!r}")
-    if isinstance(noise, bool) or not isinstance(noise, (int, float)) or not (0.0 <= noise <= 0.5):
-        raise HexapodError(f"noise must be in [0, 0.5], got {noise!r}")
+
+
+def _check_noise(noise: Any) -> None:
+    _check_number("noise", noise, 0.0, 0.5)
+
+
+def _check_preset(preset: Any) -> None:
     if preset not in ("accurate", "fast"):
         raise HexapodError(f"unknown preset {preset!r} (accurate, fast)")
-    if isinstance(obstacles_m, bool) or not isinstance(obstacles_m, (int, float)) or not (0.0 <= obstacles_m <= MAX_OBSTACLE_M):
-        raise HexapodError(f"obstacles_m must be in [0, {MAX_OBSTACLE_M}] m, got {obstacles_m!r}")
+
+
+def _check_obstacles(obstacles_m: Any) -> None:
+    _check_number("obstacles_m", obstacles_m, 0.0, MAX_OBSTACLE_M, " m")
+
+
+def _check_walk(seconds: float, seed: int, noise: float, preset: str, obstacles_m: float = 0.0) -> None:
+    """Every argument of a walk but its parameters."""
+    _check_seconds(seconds)
+    _check_seed(seed)
+    _check_noise(noise)
+    _check_preset(preset)
+    _check_obstacles(obstacles_m)
 
 
 #: Tallest slat :func:`evaluate` places (m): about the robot's lift range.
@@ -245,7 +279,8 @@ def place_obstacles(walker: Walker, height_m: float, seed: int, length_m: float)
     They are drawn from a stream of their own (``default_rng([seed, 1])``),
     so a seed's command noise is the same with and without them. Returns
     each slat's (x from the body's start, height)."""
-    _check_walk(1.0, seed, 0.0, "accurate", height_m)
+    _check_seed(seed)
+    _check_obstacles(height_m)
     if isinstance(length_m, bool) or not isinstance(length_m, (int, float)) or not (0.0 < length_m <= 100.0):
         raise HexapodError(f"length_m must be in (0, 100] m, got {length_m!r}")
     rng = np.random.default_rng([int(seed), 1])
@@ -294,7 +329,7 @@ def evaluate(
     p.validate()
     _check_walk(seconds, seed, noise, preset, obstacles_m)
     w = Walker(p.gait_object(), preset=preset, engine=p.engine_options())
-    cmd = commands(p, seconds, int(seed), w.control_dt_s, noise=noise)
+    cmd = _commands(p, seconds, int(seed), w.control_dt_s, noise, TAU_S)
     if obstacles_m > 0.0:
         # Slats over 1.5x the path at the commanded speed beyond the front feet, at least 0.3 m.
         place_obstacles(w, float(obstacles_m), int(seed), max(0.3, 1.5 * p.speed_m_s * seconds))
