@@ -569,7 +569,8 @@ struct LifParams {
     amplitude: f64,
 }
 
-/// Nengo's `LIF.step` for neuron `i`, every case (the reference form):
+/// Nengo's `LIF.step` for one neuron, every case (the reference form),
+/// with its `expm1` and `log1p`:
 ///
 /// ```text
 /// refractory_time -= dt
@@ -580,36 +581,59 @@ struct LifParams {
 /// voltage[voltage < min_voltage] = min_voltage; voltage[spiked] = 0
 /// refractory_time[spiked] = tau_ref + t_spike
 /// ```
-#[inline]
-fn lif_one(p: &LifParams, j: f64, out: &mut f64, v: &mut f64, r: &mut f64) {
+///
+/// Both functions are called and one result kept, with no branch, so a
+/// loop over neurons vectorises. `expm1` of the two common arguments is
+/// computed once a step (the same call on the same argument, so the same
+/// bits). Returns the output, voltage and refractory time, whether the
+/// neuron spiked, and the `log1p` argument.
+#[inline(always)]
+fn lif_step(
+    p: &LifParams,
+    j: f64,
+    v0: f64,
+    r0: f64,
+    expm1: impl Fn(f64) -> f64,
+    log1p: impl Fn(f64) -> f64,
+) -> (f64, f64, f64, bool, f64) {
     let dt = p.dt;
-    let ref_t = *r - dt;
-    let delta = (dt - ref_t).clamp(0.0, dt);
-    // expm1 of the two common arguments is computed once a step (the same
-    // call on the same argument, so the same bits).
+    let ref_t = r0 - dt;
+    let left = dt - ref_t;
+    // clip(left, 0, dt)
+    let delta = if left < 0.0 {
+        0.0
+    } else if left > dt {
+        dt
+    } else {
+        left
+    };
+    let partial = expm1(-delta / p.tau_rc);
     let e = if delta == dt {
         p.whole
     } else if delta == 0.0 {
         p.none
     } else {
-        (-delta / p.tau_rc).exp_m1()
+        partial
     };
-    let mut volt = *v - (j - *v) * e;
+    let volt = v0 - (j - v0) * e;
     let spiked = volt > 1.0;
-    *out = if spiked { p.amplitude / dt } else { 0.0 };
-    let mut ref_new = ref_t;
-    if spiked {
-        let t_spike = dt + p.tau_rc * (-(volt - 1.0) / (j - 1.0)).ln_1p();
-        ref_new = p.tau_ref + t_spike;
-    }
-    if volt < p.min_voltage {
-        volt = p.min_voltage;
-    }
-    if spiked {
-        volt = 0.0;
-    }
-    *v = volt;
-    *r = ref_new;
+    let z = -(volt - 1.0) / (j - 1.0);
+    let t_spike = dt + p.tau_rc * log1p(z);
+    let r = if spiked { p.tau_ref + t_spike } else { ref_t };
+    let floored = if volt < p.min_voltage {
+        p.min_voltage
+    } else {
+        volt
+    };
+    let v = if spiked { 0.0 } else { floored };
+    let out = if spiked { p.amplitude / dt } else { 0.0 };
+    (out, v, r, spiked, z)
+}
+
+/// [`lif_step`] with libm's `expm1` and `log1p`: Nengo's step exactly.
+#[inline]
+fn lif_one(p: &LifParams, j: f64, out: &mut f64, v: &mut f64, r: &mut f64) {
+    (*out, *v, *r, _, _) = lif_step(p, j, *v, *r, f64::exp_m1, f64::ln_1p);
 }
 
 /// Nengo's `LIF.step` on one population, with the result of [`lif_one`]
@@ -724,48 +748,17 @@ fn lif(
     }
 }
 
-/// [`lif_one`] for a neuron of the second pass when `dt / tau_rc <=`
+/// [`lif_step`] for a neuron of the second pass when `dt / tau_rc <=`
 /// [`SMALL`]: `expm1` and `log1p` then have arguments of at most `SMALL`
 /// (the end of a refractory period: `|x| = delta_t / tau_rc`; a spike: the
 /// overshoot `(v - 1) / (J - 1)` is at most `1 - exp(-dt / tau_rc)` when the
 /// voltage before the step is at most 1), where [`expm1_small`] and
-/// [`log1p_small`] take the place of libm's. Both are computed and one
-/// kept, with no branch, so a loop over neurons vectorises. `true` last
-/// for a spike with a larger argument (a voltage set above 1 from
-/// outside): that neuron takes libm's `log1p` ([`lif_one`]).
+/// [`log1p_small`] take the place of libm's. `true` last for a spike with
+/// a larger argument (a voltage set above 1 from outside): that neuron
+/// takes libm's `log1p` ([`lif_one`]).
 #[inline(always)]
 fn lif_marked(p: &LifParams, j: f64, v0: f64, r0: f64) -> (f64, f64, f64, bool) {
-    let dt = p.dt;
-    let ref_t = r0 - dt;
-    let left = dt - ref_t;
-    // clip(left, 0, dt)
-    let delta = if left < 0.0 {
-        0.0
-    } else if left > dt {
-        dt
-    } else {
-        left
-    };
-    let partial = expm1_small(-delta / p.tau_rc);
-    let e = if delta == dt {
-        p.whole
-    } else if delta == 0.0 {
-        p.none
-    } else {
-        partial
-    };
-    let volt = v0 - (j - v0) * e;
-    let spiked = volt > 1.0;
-    let z = -(volt - 1.0) / (j - 1.0);
-    let t_spike = dt + p.tau_rc * log1p_small(z);
-    let r = if spiked { p.tau_ref + t_spike } else { ref_t };
-    let floored = if volt < p.min_voltage {
-        p.min_voltage
-    } else {
-        volt
-    };
-    let v = if spiked { 0.0 } else { floored };
-    let out = if spiked { p.amplitude / dt } else { 0.0 };
+    let (out, v, r, spiked, z) = lif_step(p, j, v0, r0, expm1_small, log1p_small);
     // A NaN argument is out of the series' range too.
     let in_range = z.abs() <= SMALL;
     (out, v, r, spiked & !in_range)
