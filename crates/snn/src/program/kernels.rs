@@ -171,8 +171,14 @@ where
             inplace: true,
             ..
         } => with_taken(mem, [y.base], |mem, [yv]| {
-            let (a, x, cols) = (read(mem, a), read(mem, x), *cols);
-            rows(team, &mut yv[span(y)], &|at, y| dot_inc(a, x, y, cols, at));
+            let (a, x, cols, y) = (read(mem, a), read(mem, x), *cols, &mut yv[span(y)]);
+            match cols {
+                // Few long rows (a decoder's): their blocks on the team.
+                Some(n) if y.len() < 2 * PART && n >= 2 * DOT_BLOCK => {
+                    long_dots(team, y, false, &|i| Some((&a[i * n..(i + 1) * n], x)))
+                }
+                _ => rows(team, y, &|at, y| dot_inc(a, x, y, cols, at)),
+            }
         }),
         Op::DotInc {
             a, x, y, cols, buf, ..
@@ -195,7 +201,20 @@ where
             buf,
         } => with_taken(mem, [y.base], |mem, [yv]| {
             let (a, x, y, block) = (read(mem, a), read(mem, x), &mut yv[span(y)], *block);
-            if *one_a_row {
+            let [rows_b, cols_b] = block;
+            if *one_a_row && y.len() < 2 * PART && cols_b >= 2 * DOT_BLOCK {
+                // Few long rows (the merged decoders: a block a
+                // population): their blocks on the team.
+                long_dots(team, y, true, &|g| {
+                    let (i, r0) = (g / rows_b, g % rows_b);
+                    (indptr[i + 1] > indptr[i]).then(|| {
+                        let k = indptr[i];
+                        let at = k * rows_b * cols_b + r0 * cols_b;
+                        let xb = indices[k] * cols_b;
+                        (&a[at..at + cols_b], &x[xb..xb + cols_b])
+                    })
+                });
+            } else if *one_a_row {
                 // Block rows of at most one block (the optimizer's block
                 // diagonals): each row of the product is one row's dot, so
                 // the rows split over the team with no scratch.
@@ -1066,20 +1085,99 @@ fn block_inc(blk: &[f64], xb: &[f64], out: &mut [f64], cols: usize) {
     }
 }
 
-/// A dot product in four interleaved partial sums (the compiler keeps them
-/// in registers; one running sum would wait on every add).
+/// Columns of one block of a long dot product ([`dot`]): the dot is the
+/// sum, in order, of its blocks' dots, whichever thread computes each.
+const DOT_BLOCK: usize = 1024;
+
+/// A dot product: the blocks of [`DOT_BLOCK`] columns each summed by
+/// [`dot_block`], their sums added in order. [`long_dots`] computes the
+/// same blocks on a team, so a row's sum has the same bits on any number of
+/// threads.
 fn dot(a: &[f64], x: &[f64]) -> f64 {
-    let mut acc = [0.0f64; 4];
-    let (ac, ar) = a.split_at(a.len() - a.len() % 4);
+    a.chunks(DOT_BLOCK)
+        .zip(x[..a.len()].chunks(DOT_BLOCK))
+        .fold(0.0, |sum, (a, x)| sum + dot_block(a, x))
+}
+
+/// One block's dot in sixteen interleaved partial sums (four registers of
+/// four with AVX2: one running sum would wait on every add), added as a
+/// tree. [`multiversion`]: compiled for the build's CPU and for AVX2, the
+/// same arithmetic in the same order (no fused multiply-add), so the same
+/// bits.
+#[multiversion(targets("x86_64+avx2"))]
+fn dot_block(a: &[f64], x: &[f64]) -> f64 {
+    const L: usize = 16;
+    let mut acc = [0.0f64; L];
+    let (ac, ar) = a.split_at(a.len() - a.len() % L);
     let (xc, xr) = x[..a.len()].split_at(ac.len());
-    for (a4, x4) in ac.chunks_exact(4).zip(xc.chunks_exact(4)) {
-        for k in 0..4 {
-            acc[k] += a4[k] * x4[k];
+    for (a16, x16) in ac.chunks_exact(L).zip(xc.chunks_exact(L)) {
+        for k in 0..L {
+            acc[k] += a16[k] * x16[k];
         }
     }
     let mut tail = 0.0;
     for (a, x) in ar.iter().zip(xr) {
         tail += a * x;
     }
-    (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
+    let mut w = L;
+    while w > 1 {
+        w /= 2;
+        for k in 0..w {
+            acc[k] += acc[k + w];
+        }
+    }
+    acc[0] + tail
+}
+
+/// `y[i] += 0.0 + dot(a_i, x_i)` (`zero`) or `y[i] += dot(a_i, x_i)` for
+/// each row `i` of `y`, with `row(i)` its `(a_i, x_i)` (`None`: a row of no
+/// terms, `y[i] += 0.0`). For the few long rows that [`rows`] would leave
+/// on one thread (the decoders: a dimension's sum over a population): the
+/// rows' blocks are spread over the team and each row's block sums added in
+/// order, the bits of [`dot`].
+fn long_dots<'a>(
+    team: &mut Team,
+    y: &mut [f64],
+    zero: bool,
+    row: &(impl Fn(usize) -> Option<(&'a [f64], &'a [f64])> + Sync),
+) {
+    let add = |y: &mut f64, d: f64| *y += if zero { 0.0 + d } else { d };
+    let cols = (0..y.len())
+        .filter_map(row)
+        .map(|(a, _)| a.len())
+        .sum::<usize>();
+    if team.threads() == 1 || cols < 2 * DOT_BLOCK {
+        for (i, yi) in y.iter_mut().enumerate() {
+            match row(i) {
+                Some((a, x)) => add(yi, dot(a, x)),
+                None => *yi += 0.0,
+            }
+        }
+        return;
+    }
+    // (row, first column, the block's sum), in row and column order.
+    let mut items: Vec<(usize, usize, f64)> = (0..y.len())
+        .flat_map(|i| {
+            let n = row(i).map_or(0, |(a, _)| a.len());
+            (0..n).step_by(DOT_BLOCK).map(move |c| (i, c, 0.0))
+        })
+        .collect();
+    team.for_each(&mut items, &|(i, c, sum): &mut (usize, usize, f64)| {
+        if let Some((a, x)) = row(*i) {
+            let end = (*c + DOT_BLOCK).min(a.len());
+            *sum = dot_block(&a[*c..end], &x[*c..end]);
+        }
+    });
+    let mut blocks = items.iter().peekable();
+    for (i, yi) in y.iter_mut().enumerate() {
+        if row(i).is_none() {
+            *yi += 0.0;
+            continue;
+        }
+        let mut sum = 0.0;
+        while let Some(&(_, _, s)) = blocks.next_if(|b| b.0 == i) {
+            sum += s;
+        }
+        add(yi, sum);
+    }
 }

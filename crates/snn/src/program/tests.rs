@@ -850,6 +850,75 @@ fn large_row_ops_on_several_threads_are_the_same_bits() {
 }
 
 #[test]
+fn long_dots_on_several_threads_are_the_same_bits_and_the_sum() {
+    // Decoder-like products: few rows of thousands of columns (not a
+    // multiple of the 1,024-column blocks nor of 16), whose blocks are
+    // spread over the threads; a block row with no block adds zero.
+    let (cols, bcols) = (5001, 4100);
+    let (a, x) = (wave(2 * cols, 0.1), wave(cols, 0.2));
+    let (blocks, bx) = (wave(3 * bcols, 0.3), wave(3 * bcols, 0.4));
+    let (y0, y1) = (wave(2, 0.5), wave(4, 0.6));
+    let spec = program(
+        vec![ro(&a), ro(&x), ro(&blocks), ro(&bx), base(&y0), base(&y1)],
+        vec![
+            OpSpec::DotInc {
+                a: ViewSpec::dense(2, 0, &[2, cols]),
+                x: ViewSpec::range(3, 0, cols),
+                y: ViewSpec::range(6, 0, 2),
+            },
+            OpSpec::BsrDotInc {
+                a: ViewSpec::dense(4, 0, &[3, 1, bcols]),
+                x: ViewSpec::range(5, 0, 3 * bcols),
+                y: ViewSpec::range(7, 0, 4),
+                indices: vec![2, 0, 1],
+                indptr: vec![0, 1, 1, 2, 3],
+            },
+        ],
+        vec![],
+    );
+    let naive = |a: &[f64], x: &[f64]| a.iter().zip(x).map(|(a, x)| a * x).sum::<f64>();
+    let row = |k: usize| &blocks[k * bcols..(k + 1) * bcols];
+    let bxs = |c: usize| &bx[c * bcols..(c + 1) * bcols];
+    let want0 = [y0[0] + naive(&a[..cols], &x), y0[1] + naive(&a[cols..], &x)];
+    let want1 = [
+        y1[0] + naive(row(0), bxs(2)),
+        y1[1],
+        y1[2] + naive(row(1), bxs(0)),
+        y1[3] + naive(row(2), bxs(1)),
+    ];
+    // The outputs: bases 6 and 7, or in the packed base after the inputs.
+    let at = a.len() + x.len() + blocks.len() + bx.len();
+    let outputs = |p: &Program, gathered: bool| -> (Vec<f64>, Vec<f64>) {
+        if gathered {
+            let b = p.base(2).unwrap();
+            (b[at..at + 2].to_vec(), b[at + 2..at + 6].to_vec())
+        } else {
+            (p.base(6).unwrap().to_vec(), p.base(7).unwrap().to_vec())
+        }
+    };
+    let mut runs = Vec::new();
+    for (gathered, spec) in [(false, spec.clone()), (true, packed(&spec))] {
+        for threads in 1..=4 {
+            let p = run_on_threads(&spec, threads, 1);
+            let (got0, got1) = outputs(&p, gathered);
+            let (got0, got1) = (&got0[..], &got1[..]);
+            for (got, want) in got0.iter().chain(got1).zip(want0.iter().chain(&want1)) {
+                let tol = 1e-12 * want.abs().max(1.0);
+                assert!(
+                    (got - want).abs() < tol,
+                    "{got} != {want} on {threads} threads"
+                );
+            }
+            assert_eq!(got1[1].to_bits(), y1[1].to_bits(), "the empty block row");
+            runs.push((bits(got0), bits(got1)));
+        }
+    }
+    for (k, run) in runs.iter().enumerate() {
+        assert!(run == &runs[0], "run {k} (gathered: {}) differs", k >= 4);
+    }
+}
+
+#[test]
 fn a_nan_current_in_a_split_population_is_a_typed_error() {
     // One NaN among 5,000 neurons (in the fourth of four parts), on 1 and 2
     // threads.
