@@ -517,6 +517,32 @@ enum Op {
     },
 }
 
+/// `n` zeros, not yet mapped: on Linux a large buffer asks for huge pages
+/// (`MADV_HUGEPAGE`), so that its first writes map it 2 MiB at a time, not
+/// 4 KiB (a probe of a large population writes tens of kilobytes a step;
+/// mapping them a page at a time took a tenth of the step).
+fn zeroed(n: usize) -> Vec<f64> {
+    let buf = vec![0.0; n];
+    #[cfg(target_os = "linux")]
+    advise_huge_pages(&buf);
+    buf
+}
+
+#[cfg(target_os = "linux")]
+fn advise_huge_pages(buf: &[f64]) {
+    const HUGE: usize = 2 << 20;
+    let (start, bytes) = (buf.as_ptr() as usize, std::mem::size_of_val(buf));
+    let (lo, hi) = (start.next_multiple_of(HUGE), (start + bytes) / HUGE * HUGE);
+    if hi > lo {
+        // SAFETY: `lo..hi` lies within `buf`'s allocation, and the advice
+        // changes only how the system backs its pages, not what they hold
+        // (their contents stay zero). A failure (no huge pages) is harmless.
+        unsafe {
+            libc::madvise(lo as *mut libc::c_void, hi - lo, libc::MADV_HUGEPAGE);
+        }
+    }
+}
+
 /// A probe's samples, `buf[..len]`. The rest of `buf` is room, allocated
 /// zeroed and not yet written: the system maps its pages on their first
 /// write, not when they are allocated.
@@ -537,7 +563,7 @@ impl Samples {
     fn room(&mut self, more: usize) {
         let need = self.len.saturating_add(more);
         if need > self.buf.len() {
-            let mut buf = vec![0.0; need.max(self.buf.len().saturating_mul(2))];
+            let mut buf = zeroed(need.max(self.buf.len().saturating_mul(2)));
             buf[..self.len].copy_from_slice(&self.buf[..self.len]);
             self.buf = buf;
         }

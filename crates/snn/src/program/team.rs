@@ -11,8 +11,9 @@
 //! has none) runs everything on the caller's thread.
 //!
 //! [`Team::for_each`] is a scoped fork-join: it returns only when every part
-//! is done, so the parts may borrow from the caller's stack. That is the one
-//! `unsafe` of the crate: a part and the closure go to a helper as raw
+//! is done, so the parts may borrow from the caller's stack. That is the
+//! crate's `unsafe` that matters (the other is a `madvise` hint on probe
+//! memory, in `mod.rs`): a part and the closure go to a helper as raw
 //! pointers, valid because `for_each` waits for the helper to finish with
 //! them (also when a part panics).
 
