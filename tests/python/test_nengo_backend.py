@@ -443,6 +443,39 @@ def test_a_forked_child_runs_on_its_own_thread_and_closes():
     np.testing.assert_array_equal(child, parent)
 
 
+def test_probe_memory_numpy_is_done_with_holds_the_next_run():
+    # A probe's samples reach numpy without a copy; once numpy drops them
+    # (here at reset), the next run of the same length writes to the same
+    # memory, and its data is that run's, not the previous one's.
+    import gc
+
+    with nengo.Network(seed=4) as net:
+        stim = nengo.Node(lambda t: np.sin(7 * t))
+        ens = nengo.Ensemble(40, 1)
+        nengo.Connection(stim, ens)
+        ps = nengo.Probe(ens.neurons)
+        p = nengo.Probe(ens, synapse=0.01)
+    with hxn.Simulator(net, seed=5, progress_bar=False) as sim:
+        sim.run(0.2)
+        first = sim.data[ps].copy()
+        address = np.asarray(sim._sim_data[ps][0]).__array_interface__["data"][0]
+        sim.reset()
+        gc.collect()
+        # Memory the allocator would hand out next, were the samples freed.
+        blockers = [np.ones(len(first) * 40 + 40) for _ in range(4)]
+        sim.run(0.1)
+        again = np.asarray(sim._sim_data[ps][0]).__array_interface__["data"][0]
+        assert again == address
+        sim.run(0.1)
+        np.testing.assert_array_equal(sim.data[ps], first)
+        decoded = sim.data[p].copy()
+        del blockers
+    with nengo.Simulator(net, seed=5, progress_bar=False) as ref:
+        ref.run(0.2)
+    np.testing.assert_array_equal(ref.data[ps], first)
+    np.testing.assert_allclose(decoded, ref.data[p], atol=1e-6)
+
+
 def test_a_simulator_and_its_program_are_freed():
     # The program holds the simulator's `finish` and the simulator the
     # program: Python's collector frees the cycle of an unclosed simulator.

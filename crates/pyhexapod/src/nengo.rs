@@ -8,6 +8,7 @@
 //! of float64 arrays). An exception raised by the hook stops the run and is
 //! re-raised as it is.
 
+use numpy::ndarray::Array1;
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::conversion::FromPyObjectOwned;
 use pyo3::exceptions::PyValueError;
@@ -18,6 +19,7 @@ use snn::program::{
     BaseSpec, FilterKind, HostIo, NeuronKind, OpSpec, ProbeSpec, Program, ProgramSpec, ViewSpec,
     WriteMode,
 };
+use std::sync::{Arc, Mutex, Weak};
 
 use crate::errors::{self, detached, guarded};
 
@@ -184,12 +186,43 @@ struct PyFunc {
     out: bool,
 }
 
+/// Probe buffers numpy is done with, by probe, for the program's next run.
+type Buffers = Mutex<Vec<(usize, Vec<f64>)>>;
+type Returned = Arc<Buffers>;
+
+/// The owner of the memory of a numpy array of probe samples
+/// ([`PyNengoProgram::take_probe`]): when numpy drops the last array that
+/// views it, the buffer goes back to its program, whose next run writes its
+/// samples there (the pages stay mapped: a large probe's fresh pages cost
+/// a large part of a step to map, more on a VM whose host reclaims freed
+/// memory).
+#[pyclass(name = "ProbeSamples", module = "pyhexapod._pyhexapod", frozen)]
+struct ProbeSamples {
+    samples: Array1<f64>,
+    probe: usize,
+    back: Weak<Buffers>,
+}
+
+impl Drop for ProbeSamples {
+    fn drop(&mut self) {
+        if let Some(back) = self.back.upgrade()
+            && let Ok(mut back) = back.lock()
+        {
+            let buf = std::mem::take(&mut self.samples)
+                .into_raw_vec_and_offset()
+                .0;
+            back.push((self.probe, buf));
+        }
+    }
+}
+
 /// A compiled Nengo operator program (used by `pyhexapod.nengo.Simulator`).
 #[pyclass(name = "NengoProgram", module = "pyhexapod._pyhexapod", unsendable)]
 pub struct PyNengoProgram {
     inner: Program,
     pyfuncs: std::collections::HashMap<usize, PyFunc>,
     finish: Option<Py<PyAny>>,
+    returned: Returned,
 }
 
 #[pymethods]
@@ -234,6 +267,7 @@ impl PyNengoProgram {
             inner,
             pyfuncs: Default::default(),
             finish: None,
+            returned: Default::default(),
         })
     }
 
@@ -270,6 +304,11 @@ impl PyNengoProgram {
     #[pyo3(signature = (steps, hook=None))]
     fn run_steps(&mut self, py: Python<'_>, steps: u64, hook: Option<Py<PyAny>>) -> PyResult<()> {
         let prog = &mut self.inner;
+        let returned =
+            std::mem::take(&mut *self.returned.lock().unwrap_or_else(|e| e.into_inner()));
+        for (p, buf) in returned {
+            prog.give_back_probe_buffer(p, buf).map_err(errors::snn)?;
+        }
         if prog.host_ops() == 0 {
             return detached(py, || {
                 prog.run_steps(steps, |_, _| unreachable_host())
@@ -319,7 +358,22 @@ impl PyNengoProgram {
         p: usize,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let d = self.inner.take_probe_data(p).map_err(errors::snn)?;
-        Ok(PyArray1::from_vec(py, d))
+        if d.is_empty() {
+            return Ok(PyArray1::from_vec(py, d));
+        }
+        let owner = Bound::new(
+            py,
+            ProbeSamples {
+                samples: Array1::from_vec(d),
+                probe: p,
+                back: Arc::downgrade(&self.returned),
+            },
+        )?;
+        let samples = &owner.get().samples;
+        // SAFETY: `owner` becomes the array's base object, so it outlives
+        // the array, and its `samples` are never changed (it is frozen)
+        // until it is dropped: the memory stays valid and in place.
+        Ok(unsafe { PyArray1::borrow_from_array(samples, owner.clone().into_any()) })
     }
 
     /// Lets a large population's step run on up to `threads` threads.

@@ -543,9 +543,10 @@ fn advise_huge_pages(buf: &[f64]) {
     }
 }
 
-/// A probe's samples, `buf[..len]`. The rest of `buf` is room, allocated
-/// zeroed and not yet written: the system maps its pages on their first
-/// write, not when they are allocated.
+/// A probe's samples, `buf[..len]`. The rest of `buf` is room: allocated
+/// zeroed and not yet written (the system maps its pages on their first
+/// write, not when they are allocated), or a buffer given back
+/// ([`Program::give_back_probe_buffer`]) whose old values are never read.
 #[derive(Debug, Clone, Default)]
 struct Samples {
     buf: Vec<f64>,
@@ -578,11 +579,16 @@ impl Samples {
         &mut self.buf[self.len - n..self.len]
     }
 
-    /// The samples, taken (the room is dropped).
+    /// The samples, taken. The room stays the vector's spare capacity when
+    /// it is at most the samples' size (a run's room for one sample more
+    /// than it records), so that a buffer given back holds the next run of
+    /// the same length; larger room is dropped.
     fn take(&mut self) -> Vec<f64> {
         let mut buf = std::mem::take(&mut self.buf);
         buf.truncate(std::mem::take(&mut self.len));
-        buf.shrink_to_fit();
+        if buf.capacity() > 2 * buf.len() {
+            buf.shrink_to_fit();
+        }
         buf
     }
 }
@@ -1280,6 +1286,28 @@ impl Program {
                 kind: "probe",
                 index: p,
             })
+    }
+
+    /// Gives probe `p` a buffer for its next samples: one that
+    /// [`Program::take_probe_data`] returned and its user is done with, so
+    /// that the next run writes to memory the system has already mapped
+    /// rather than to fresh pages (mapping them is a large part of a step
+    /// of a large probe). Its values are not read. Kept if the probe has no
+    /// samples and `buf` (with its spare capacity) is larger than its room,
+    /// dropped otherwise.
+    pub fn give_back_probe_buffer(&mut self, p: usize, buf: Vec<f64>) -> Result<(), SnnError> {
+        let d = self.probe_data.get_mut(p).ok_or(SnnError::UnknownId {
+            kind: "probe",
+            index: p,
+        })?;
+        if d.len == 0 && buf.capacity() > d.buf.len() {
+            // The spare capacity is the rest of a run's room: its pages
+            // were mapped with the run's (or are a few).
+            let mut buf = buf;
+            buf.resize(buf.capacity(), 0.0);
+            d.buf = buf;
+        }
+        Ok(())
     }
 
     /// Runs `steps` steps. `host(id, io)` runs each [`OpSpec::Host`] op; it
