@@ -970,6 +970,29 @@ fn probe_samples_grow_and_keep_their_values() {
 }
 
 #[test]
+fn a_probe_buffer_given_back_holds_the_next_run_of_its_length() {
+    // A run of 100 steps leaves its room of one sample more as the taken
+    // vector's spare capacity; given back, it holds the next run of 100
+    // steps in place (the same memory), the old values overwritten.
+    let mut p = Program::new(lif_program(2.0, 0.0)).expect("valid program");
+    p.run_steps(100, no_host).unwrap();
+    let first = p.take_probe_data(0).unwrap();
+    assert_eq!(first.len(), 100);
+    assert!(first.capacity() > 100, "the room is kept");
+    assert!(first.iter().any(|&s| s > 0.0), "the neuron spikes");
+    let (want, at) = (first.clone(), first.as_ptr());
+    p.reset();
+    p.give_back_probe_buffer(0, first).unwrap();
+    p.run_steps(100, no_host).unwrap();
+    assert_eq!(p.probe_data(0).unwrap(), &want[..]);
+    assert_eq!(p.probe_data(0).unwrap().as_ptr(), at);
+    // Not taken while the probe has samples; an unknown probe is an error.
+    p.give_back_probe_buffer(0, vec![1.0; 1000]).unwrap();
+    assert_eq!(p.take_probe_data(0).unwrap(), want);
+    assert!(p.give_back_probe_buffer(1, Vec::new()).is_err());
+}
+
+#[test]
 fn populations_stepped_for_the_baseline_cpu_are_the_same_bits() {
     // The run-time pick (AVX2 on most x86-64 machines) against the code
     // built for the baseline CPU, with the second pass's small-argument
