@@ -174,7 +174,7 @@ where
             let (a, x, cols, y) = (read(mem, a), read(mem, x), *cols, &mut yv[span(y)]);
             match cols {
                 // Few long rows (a decoder's): their blocks on the team.
-                Some(n) if y.len() < 2 * PART && n >= 2 * DOT_BLOCK => {
+                Some(n) if few_long_rows(y.len(), n) => {
                     long_dots(team, y, false, &|i| Some((&a[i * n..(i + 1) * n], x)))
                 }
                 _ => rows(team, y, &|at, y| dot_inc(a, x, y, cols, at)),
@@ -202,7 +202,7 @@ where
         } => with_taken(mem, [y.base], |mem, [yv]| {
             let (a, x, y, block) = (read(mem, a), read(mem, x), &mut yv[span(y)], *block);
             let [rows_b, cols_b] = block;
-            if *one_a_row && y.len() < 2 * PART && cols_b >= 2 * DOT_BLOCK {
+            if *one_a_row && few_long_rows(y.len(), cols_b) {
                 // Few long rows (the merged decoders: a block a
                 // population): their blocks on the team.
                 long_dots(team, y, true, &|g| {
@@ -1129,6 +1129,12 @@ fn dot_block(a: &[f64], x: &[f64]) -> f64 {
     acc[0] + tail
 }
 
+/// Rows too few for [`rows`] to split (under two parts) and long enough
+/// for [`long_dots`] to split their columns (two blocks or more).
+fn few_long_rows(rows: usize, cols: usize) -> bool {
+    rows < 2 * PART && cols >= 2 * DOT_BLOCK
+}
+
 /// `y[i] += 0.0 + dot(a_i, x_i)` (`zero`) or `y[i] += dot(a_i, x_i)` for
 /// each row `i` of `y`, with `row(i)` its `(a_i, x_i)` (`None`: a row of no
 /// terms, `y[i] += 0.0`). For the few long rows that [`rows`] would leave
@@ -1142,20 +1148,8 @@ fn long_dots<'a>(
     row: &(impl Fn(usize) -> Option<(&'a [f64], &'a [f64])> + Sync),
 ) {
     let add = |y: &mut f64, d: f64| *y += if zero { 0.0 + d } else { d };
-    let cols = (0..y.len())
-        .filter_map(row)
-        .map(|(a, _)| a.len())
-        .sum::<usize>();
-    if team.threads() == 1 || cols < 2 * DOT_BLOCK {
-        for (i, yi) in y.iter_mut().enumerate() {
-            match row(i) {
-                Some((a, x)) => add(yi, dot(a, x)),
-                None => *yi += 0.0,
-            }
-        }
-        return;
-    }
-    // (row, first column, the block's sum), in row and column order.
+    // (row, first column, the block's sum), in row and column order; on
+    // one thread the team steps them in order on the caller.
     let mut items: Vec<(usize, usize, f64)> = (0..y.len())
         .flat_map(|i| {
             let n = row(i).map_or(0, |(a, _)| a.len());

@@ -1295,7 +1295,7 @@ impl Program {
     /// of a large probe). Its values are not read. Kept if the probe has no
     /// samples and `buf` (with its spare capacity) is larger than its room,
     /// dropped otherwise.
-    pub fn give_back_probe_buffer(&mut self, p: usize, buf: Vec<f64>) -> Result<(), SnnError> {
+    pub fn give_back_probe_buffer(&mut self, p: usize, mut buf: Vec<f64>) -> Result<(), SnnError> {
         let d = self.probe_data.get_mut(p).ok_or(SnnError::UnknownId {
             kind: "probe",
             index: p,
@@ -1303,7 +1303,6 @@ impl Program {
         if d.len == 0 && buf.capacity() > d.buf.len() {
             // The spare capacity is the rest of a run's room: its pages
             // were mapped with the run's (or are a few).
-            let mut buf = buf;
             buf.resize(buf.capacity(), 0.0);
             d.buf = buf;
         }
