@@ -513,7 +513,7 @@ struct Part<'a> {
 /// One step of a population; `v` and `r` are empty for models without them.
 ///
 /// [`neurons_body`] compiled for the CPU the code was built for and for
-/// AVX2, picked at run time ([`multiversion`]): with AVX2 the first pass of
+/// AVX2, picked at run time ([`multiversion`](macro@multiversion)): with AVX2 the first pass of
 /// [`lif`] and its second pass's loop of [`lif_marked`] work on four
 /// neurons an instruction. The same arithmetic in the same order (no fused
 /// multiply-add), so the same bits.
@@ -1101,7 +1101,7 @@ fn dot(a: &[f64], x: &[f64]) -> f64 {
 
 /// One block's dot in sixteen interleaved partial sums (four registers of
 /// four with AVX2: one running sum would wait on every add), added as a
-/// tree. [`multiversion`]: compiled for the build's CPU and for AVX2, the
+/// tree. [`multiversion`](macro@multiversion): compiled for the build's CPU and for AVX2, the
 /// same arithmetic in the same order (no fused multiply-add), so the same
 /// bits.
 #[multiversion(targets("x86_64+avx2"))]
