@@ -27,6 +27,15 @@ def run_both(net, t=T, seed=3, **kw):
     return out
 
 
+def sine_ensemble(n, freq, **kw):
+    """In the network being built: a node of sin(freq t) into an ensemble of
+    `n` neurons (`kw` to `nengo.Ensemble`)."""
+    stim = nengo.Node(lambda t: np.sin(freq * t))
+    ens = nengo.Ensemble(n, 1, **kw)
+    nengo.Connection(stim, ens)
+    return ens
+
+
 def assert_same(ref, ours, spikes=()):
     assert ref.keys() == ours.keys()
     for p in ref:
@@ -46,9 +55,7 @@ def assert_same(ref, ours, spikes=()):
 )
 def test_ensemble_neuron_types(neuron_type):
     with nengo.Network(seed=1) as net:
-        stim = nengo.Node(lambda t: np.sin(8 * t))
-        ens = nengo.Ensemble(40, 1, neuron_type=neuron_type)
-        nengo.Connection(stim, ens)
+        ens = sine_ensemble(40, 8, neuron_type=neuron_type)
         p_dec = nengo.Probe(ens, synapse=0.01)
         p_out = nengo.Probe(ens.neurons)
         p_in = nengo.Probe(ens.neurons, "input")
@@ -399,9 +406,7 @@ def test_a_forked_child_runs_on_its_own_thread_and_closes():
     import time
 
     with nengo.Network(seed=2) as net:
-        stim = nengo.Node(lambda t: np.sin(6 * t))
-        ens = nengo.Ensemble(4200, 1)
-        nengo.Connection(stim, ens)
+        ens = sine_ensemble(4200, 6)
         p = nengo.Probe(ens.neurons)
     sim = hxn.Simulator(net, seed=3, progress_bar=False, threads=2)
     sim.run(0.02)
@@ -450,9 +455,7 @@ def test_probe_memory_numpy_is_done_with_holds_the_next_run():
     import gc
 
     with nengo.Network(seed=4) as net:
-        stim = nengo.Node(lambda t: np.sin(7 * t))
-        ens = nengo.Ensemble(40, 1)
-        nengo.Connection(stim, ens)
+        ens = sine_ensemble(40, 7)
         ps = nengo.Probe(ens.neurons)
         p = nengo.Probe(ens, synapse=0.01)
     with hxn.Simulator(net, seed=5, progress_bar=False) as sim:
