@@ -20,7 +20,7 @@ from pyhexapod.distributed import RayRunner
 
 def candidates(n: int, seed: int) -> list:
     es = S.new_cma(cma, S.GaitParams(), 0.2, n, seed)
-    _, cands, ok = S._ask_feasible(es, n, S.GaitParams())
+    _, cands, ok = S.ask_feasible(es, n, S.GaitParams())
     return [c for c, f in zip(cands, ok) if f]
 
 

@@ -258,6 +258,12 @@ def test_search_draws_again_what_the_legs_cannot_reach():
     first = [S._from_unit(x, edge) for x in es.ask()]
     rejected = sum(not S._feasible(c) for c in first)
     assert rejected >= 4, rejected  # the test's start is at the edge (5 of 8 here)
+    # The same draws, each rejected one drawn again: all 8 feasible.
+    xs, cands, ok = S.ask_feasible(S.new_cma(__import__("cma"), edge, 0.2, 8, 1), 8, edge)
+    assert len(xs) == len(cands) == 8 and all(ok)
+    for c in cands:
+        c.validate()
+    assert sum(c != f for c, f in zip(cands, first)) == rejected
     # A mapping is a start too.
     assert S.search(generations=1, population=2, seconds=0.5, start=edge.to_dict(), seed=1)["default"] == h["default"]
 

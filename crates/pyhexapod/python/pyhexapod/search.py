@@ -35,6 +35,7 @@ __all__ = [
     "SEARCHED",
     "GaitParams",
     "SerialRunner",
+    "ask_feasible",
     "check_search",
     "commands",
     "evaluate",
@@ -472,11 +473,15 @@ def new_cma(cma: Any, start: GaitParams, sigma: float, population: int, seed: in
 RESAMPLES = 30
 
 
-def _ask_feasible(es: Any, population: int, start: GaitParams) -> Tuple[List[Any], List[GaitParams], List[bool]]:
-    """A generation of candidates the legs can reach: each infeasible draw is
-    replaced by a new one from the same distribution (CMA-ES's own
-    resampling, as in ``ask_and_eval``), up to :data:`RESAMPLES` draws; the
-    check is gait-core's, microseconds, on the driver."""
+def ask_feasible(es: Any, population: int, start: GaitParams) -> Tuple[List[Any], List[GaitParams], List[bool]]:
+    """A generation of ``population`` candidates the legs can reach, from a
+    CMA-ES made by :func:`new_cma` at ``start``, for a loop of one's own
+    (``es.tell(xs, costs)`` after the walks): each infeasible draw is replaced
+    by a new one from the same distribution (CMA-ES's own resampling, as in
+    ``ask_and_eval``), up to :data:`RESAMPLES` draws; the check is
+    gait-core's (:meth:`GaitParams.validate`), microseconds, on the driver.
+    Returns the unit-box points, the candidates and whether each is
+    feasible (``False`` only after every draw was rejected)."""
     xs = list(es.ask())
     cands = [_from_unit(x, start) for x in xs]
     ok = [_feasible(c) for c in cands]
@@ -551,7 +556,7 @@ def search(
     history: List[Dict[str, Any]] = []
     best = default
     for g in range(generations):
-        xs, cands, ok = _ask_feasible(es, population, start)
+        xs, cands, ok = ask_feasible(es, population, start)
         calls = [dict(params=c, **walk) for c, f in zip(cands, ok) if f]
         tick = (lambda: bar.update(1)) if bar is not None else None
         results = iter(runner.map(evaluate, calls, tick))
