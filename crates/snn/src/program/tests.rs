@@ -993,6 +993,53 @@ fn a_probe_buffer_given_back_holds_the_next_run_of_its_length() {
 }
 
 #[test]
+fn a_taken_probe_keeps_room_up_to_its_size_and_drops_more() {
+    // A host op writes 3 values a step into a probed signal and fails at
+    // step `fail` of a run of `steps` (the failing step records nothing).
+    // The run's room, `(steps + 1) * 3`, stays the taken vector's capacity
+    // while it is at most twice the samples, and is dropped beyond.
+    let spec = program(
+        vec![base(&[0.0; 3])],
+        vec![OpSpec::Host {
+            id: 0,
+            inputs: vec![],
+            outputs: vec![ViewSpec::range(2, 0, 3)],
+        }],
+        vec![ProbeSpec {
+            view: ViewSpec::range(2, 0, 3),
+            period: 1.0,
+        }],
+    );
+    let taken = |steps: u64, fail: u64| {
+        let mut p = Program::new(spec.clone()).unwrap();
+        let mut k = 0;
+        let r = p.run_steps(steps, |_, io| {
+            k += 1;
+            if k == fail {
+                return Err(SnnError::HostFailed { op: 0 });
+            }
+            io.outputs[0].extend([k as f64; 3]);
+            Ok(())
+        });
+        assert_eq!(r.is_err(), fail <= steps);
+        let v = p.take_probe_data(0).unwrap();
+        assert_eq!(v.len() as u64, 3 * (fail.min(steps + 1) - 1));
+        assert_eq!(v[v.len() - 1], (fail.min(steps + 1) - 1) as f64);
+        v.capacity()
+    };
+    assert_eq!(
+        taken(100, 1000),
+        303,
+        "a whole run: the room of one sample more"
+    );
+    assert_eq!(taken(19, 11), 60, "room of twice the samples, kept");
+    assert!(
+        taken(100, 11) < 60,
+        "room of ten times the samples, dropped"
+    );
+}
+
+#[test]
 fn populations_stepped_for_the_baseline_cpu_are_the_same_bits() {
     // The run-time pick (AVX2 on most x86-64 machines) against the code
     // built for the baseline CPU, with the second pass's small-argument
