@@ -857,7 +857,10 @@ fn long_dots_on_several_threads_are_the_same_bits_and_the_sum() {
     let (cols, bcols) = (5001, 4100);
     let (a, x) = (wave(2 * cols, 0.1), wave(cols, 0.2));
     let (blocks, bx) = (wave(3 * bcols, 0.3), wave(3 * bcols, 0.4));
-    let (y0, y1) = (wave(2, 0.5), wave(4, 0.6));
+    let (y0, mut y1) = (wave(2, 0.5), wave(4, 0.6));
+    // The empty block row's y: -0 + 0 is +0, as SciPy's product of a
+    // zeroed vector added to y.
+    y1[1] = -0.0;
     let spec = program(
         vec![ro(&a), ro(&x), ro(&blocks), ro(&bx), base(&y0), base(&y1)],
         vec![
@@ -909,7 +912,7 @@ fn long_dots_on_several_threads_are_the_same_bits_and_the_sum() {
                     "{got} != {want} on {threads} threads"
                 );
             }
-            assert_eq!(got1[1].to_bits(), y1[1].to_bits(), "the empty block row");
+            assert_eq!(got1[1].to_bits(), 0.0f64.to_bits(), "the empty block row");
             runs.push((bits(got0), bits(got1)));
         }
     }
