@@ -70,9 +70,18 @@ pub(crate) fn select_gait(
     }
 }
 
+/// The highest stepping frequency (Hz) of a gait whose swing takes
+/// `swing_fraction` of a cycle: the one whose swing lasts
+/// `min_swing_s`, the shortest swing the engine asks of the servos.
+#[inline]
+pub(crate) fn max_frequency_hz(cfg: &EngineConfig, swing_fraction: f32) -> f32 {
+    swing_fraction / cfg.min_swing_s
+}
+
 /// Frequency: the stepping frequency (Hz) at which no stance stroke is
-/// longer than `max_stride_m`, moved from the last tick's `last_hz` by at
-/// most `max_frequency_rate_hz_s`. `ground_v_m_s` is the ground velocity
+/// longer than `max_stride_m`, at most [`max_frequency_hz`] (the body's
+/// speed is held to what that allows, `GaitEngine::top_speed_m_s`), moved
+/// from the last tick's `last_hz` by at most `max_frequency_rate_hz_s`. `ground_v_m_s` is the ground velocity
 /// under each neutral point (body frame, m/s).
 #[inline]
 pub(crate) fn frequency(
@@ -94,7 +103,9 @@ pub(crate) fn frequency(
             .max(choice.swing_fraction / cfg.swing_duration_s),
     };
     let fastest_m_s = math::sqrt(fastest_sq);
-    let wanted_hz = base_hz.max(fastest_m_s * choice.duty / cfg.max_stride_m);
+    let wanted_hz = base_hz
+        .max(fastest_m_s * choice.duty / cfg.max_stride_m)
+        .min(max_frequency_hz(cfg, choice.swing_fraction));
     let max_step_hz = cfg.max_frequency_rate_hz_s * dt_s;
     last_hz + (wanted_hz - last_hz).clamp(-max_step_hz, max_step_hz)
 }

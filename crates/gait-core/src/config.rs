@@ -52,6 +52,10 @@ pub struct EngineConfig {
     /// Speed-driven mode: the swing duration (s) held constant as speed
     /// changes, as in insects (stance carries the speed change).
     pub swing_duration_s: f32,
+    /// The shortest swing (s) asked of the servos, in any gait: it caps the
+    /// stepping frequency of each gait and with it the gait's top speed
+    /// ([`EngineConfig::top_speed_m_s`]). At most `swing_duration_s`.
+    pub min_swing_s: f32,
     /// Command limits and acceleration limits.
     pub limits: CommandLimits,
     /// Oscillator coupling (cycles/s).
@@ -82,6 +86,7 @@ impl Default for EngineConfig {
             min_frequency_hz: 0.8,
             max_frequency_rate_hz_s: 3.0,
             swing_duration_s: 0.2,
+            min_swing_s: 0.15,
             limits: CommandLimits::default(),
             coupling_hz: 1.0,
             max_phase_correction: 0.5,
@@ -99,6 +104,20 @@ impl EngineConfig {
             mode: GaitMode::Fixed(gait),
             ..Self::default()
         }
+    }
+
+    /// The fastest a foot's ground may move under its neutral point while
+    /// `gait` walks (m/s; for a straight walk, the body's top speed): a
+    /// stance stroke of `max_stride_m` at the highest stepping frequency,
+    /// whose swing lasts `min_swing_s`. That is
+    /// `max_stride_m * (1 - duty) / (duty * min_swing_s)`; with the
+    /// defaults the tripod's is 0.4 m/s, the tetrapod's 0.2, the five-leg
+    /// gait's 0.1 and the wave's 0.08 (a slow gait, as insects use it).
+    /// The engine slows a faster command to it, in its direction (reported
+    /// in [`Output::velocity`](crate::Output)).
+    pub fn top_speed_m_s(&self, gait: &Gait) -> f32 {
+        let duty = gait.duty_factor();
+        self.max_stride_m * (1.0 - duty) / (duty * self.min_swing_s)
     }
 
     /// Checks every parameter and that every foot can reach its whole
@@ -121,6 +140,12 @@ impl EngineConfig {
             1e4,
         )?;
         in_range("swing duration (s)", self.swing_duration_s, 0.01, 10.0)?;
+        in_range(
+            "min swing (s)",
+            self.min_swing_s,
+            0.01,
+            self.swing_duration_s,
+        )?;
         in_range("coupling (cycles/s)", self.coupling_hz, 0.0, 100.0)?;
         in_range("max phase correction", self.max_phase_correction, 0.0, 0.9)?;
         in_range("transition (cycles)", self.transition_cycles, 0.05, 100.0)?;

@@ -2,10 +2,12 @@
 //!
 //! One [`GaitEngine::tick`] does, in order: validate the inputs; slew the
 //! body velocity within the acceleration limits (towards the command, scaled
-//! down if a stance foot could not otherwise stay in its workspace); pick
+//! down to the gait's top speed and if a stance foot could not otherwise
+//! stay in its workspace); pick
 //! the gait (fixed, in transition, or from the speed); choose the stepping
 //! frequency so that no stance stroke exceeds `max_stride_m` (rate-limited,
-//! so touch-down targets never jump); advance the coupled oscillators; end
+//! so touch-down targets never jump; no swing shorter than `min_swing_s`,
+//! which sets each gait's top speed); advance the coupled oscillators; end
 //! swings (phase reached the end of swing, or early touch-down sensed);
 //! start swings at each leg's phase wrap or posterior extreme position
 //! unless a gate holds it; move the feet (stance: straight line with the
@@ -137,7 +139,8 @@ pub struct Output {
     pub foot_body_m: [[f32; 3]; LEG_COUNT],
     /// Joint targets (coxa, femur, tibia) per leg (rad).
     pub joint_angles_rad: [[f32; 3]; LEG_COUNT],
-    /// Body velocity after the acceleration limits.
+    /// Body velocity: the command after the acceleration limits, the
+    /// gait's top speed ([`GaitEngine::top_speed_m_s`]) and the workspace.
     pub velocity: BodyCommand,
     /// Stepping frequency (Hz).
     pub frequency_hz: f32,
@@ -272,6 +275,14 @@ impl GaitEngine {
         self.state
             .osc
             .offset_error(&self.state.gait.offsets_cycles())
+    }
+
+    /// The top speed of the gait in effect (m/s, the fastest the ground may
+    /// move under a neutral point; [`EngineConfig::top_speed_m_s`]): a
+    /// faster command is walked at this speed, in its direction
+    /// ([`Output::velocity`] says so).
+    pub fn top_speed_m_s(&self) -> f32 {
+        self.config.top_speed_m_s(&self.state.gait)
     }
 
     /// True while a gait transition runs.
@@ -419,8 +430,8 @@ impl GaitEngine {
     }
 
     /// Slew: the body velocity moves towards the command within the
-    /// acceleration limits, and no faster than every stance foot can still
-    /// brake before the edge of its workspace.
+    /// acceleration limits, no faster than the gait's top speed and than
+    /// every stance foot can still brake before the edge of its workspace.
     #[inline]
     fn slew(
         &self,
@@ -428,13 +439,14 @@ impl GaitEngine {
         command: &BodyCommand,
         dt_s: f32,
     ) -> BodyCommand {
+        let within_top = governor::top_speed_limited(neutral, self.top_speed_m_s(), command);
         let target = governor::reserve_limited(
             &self.config,
             neutral,
             &self.state.legs,
             &self.state.osc.phases(),
             &self.state.rates,
-            command,
+            &within_top,
         );
         self.config.limits.slew(&self.state.velocity, &target, dt_s)
     }

@@ -80,6 +80,28 @@ pub(crate) fn reserve_limited(
     scaled(command, scale)
 }
 
+/// The command scaled down (direction kept) so that the ground under no
+/// neutral point moves faster than `top_m_s`, the gait's top speed
+/// (`EngineConfig::top_speed_m_s`): faster, a stance stroke of
+/// `max_stride_m` would need a swing shorter than the servos are asked to
+/// make.
+#[inline]
+pub(crate) fn top_speed_limited(
+    neutral_body_m: &[[f32; 3]; LEG_COUNT],
+    top_m_s: f32,
+    command: &BodyCommand,
+) -> BodyCommand {
+    let mut fastest_sq = 0.0f32;
+    for n in neutral_body_m {
+        let gv = command.ground_velocity_at(*n);
+        fastest_sq = fastest_sq.max(gv[0] * gv[0] + gv[1] * gv[1]);
+    }
+    if fastest_sq <= top_m_s * top_m_s {
+        return *command;
+    }
+    scaled(command, top_m_s / math::sqrt(fastest_sq))
+}
+
 /// Slows the body, and with it the ground under every foot, so that no
 /// stance foot that stays down this tick leaves its disc. All stance feet
 /// move by the same fraction, so none slips. `velocity` is the slewed body

@@ -141,7 +141,7 @@ proptest! {
 #[test]
 fn each_parameter_out_of_its_range_is_an_error_naming_it() {
     type Set = fn(&mut EngineConfig, f32);
-    let cases: [(&str, Set, f32, f32); 17] = [
+    let cases: [(&str, Set, f32, f32); 18] = [
         (
             "max speed (m/s)",
             |c, v| c.limits.max_speed_m_s = v,
@@ -189,6 +189,8 @@ fn each_parameter_out_of_its_range_is_an_error_naming_it() {
             0.01,
             10.0,
         ),
+        // At most the swing duration, 0.2 s by default.
+        ("min swing (s)", |c, v| c.min_swing_s = v, 0.01, 0.2),
         ("coupling (cycles/s)", |c, v| c.coupling_hz = v, 0.0, 100.0),
         (
             "max phase correction",

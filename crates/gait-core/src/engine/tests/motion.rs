@@ -213,3 +213,96 @@ fn joint_angles_reproduce_the_foot_points() {
         }
     }
 }
+
+/// The shortest swing caps a fixed gait's stepping frequency, and the body
+/// walks at the gait's top speed instead of a faster command. With
+/// `min_swing_s` 0.2 s the wave (duty 5/6) steps at most at
+/// (1/6) / 0.2 = 0.8333 Hz, and a 0.06 m/s stroke limit gives it a top
+/// speed of 0.06 x (1/6) / (5/6 x 0.2) = 0.06 m/s: commanded 0.12 m/s, it
+/// walks 0.06, every swing lasts 0.2 s (50 ticks; the stride rule alone
+/// would step at 1.67 Hz, swings of 0.1 s), and no stance stroke is longer
+/// than the limit. The tripod's top speed there is 0.3 m/s, so its 0.12 is
+/// kept.
+#[test]
+fn a_fixed_gait_never_swings_faster_than_min_swing_and_walks_at_its_top_speed() {
+    let config = EngineConfig {
+        mode: GaitMode::Fixed(Gait::wave()),
+        min_swing_s: 0.2,
+        ..EngineConfig::default()
+    };
+    assert!((config.top_speed_m_s(&Gait::wave()) - 0.06).abs() < 1e-6);
+    assert!((config.top_speed_m_s(&Gait::tripod()) - 0.3).abs() < 1e-6);
+    let mut e = GaitEngine::new(config).unwrap();
+    assert!((e.top_speed_m_s() - 0.06).abs() < 1e-6);
+    let walk = cmd(0.12, 0.0, 0.0);
+    run(&mut e, &walk, 4.0, DT);
+    let outs = run(&mut e, &walk, 8.0, DT);
+    for o in &outs {
+        assert!((o.velocity.vx_m_s - 0.06).abs() < 1e-5, "{:?}", o.velocity);
+        assert!(o.frequency_hz <= 0.8334, "{} Hz", o.frequency_hz);
+    }
+    let (swings, stances) = phase_durations(&outs);
+    assert!(swings.len() >= 30, "{} swings", swings.len());
+    for s in &swings {
+        assert!((49..=51).contains(s), "a swing of {s} ticks");
+    }
+    for s in &stances {
+        // Stance: 5/6 of a 1.2 s cycle (250 ticks), a stroke of 0.06 m/s x 1 s.
+        let stroke_m = 0.06 * *s as f32 * DT;
+        assert!(stroke_m <= 0.06 * 1.01, "a stance of {s} ticks");
+    }
+
+    let mut tripod = GaitEngine::new(EngineConfig {
+        min_swing_s: 0.2,
+        ..EngineConfig::default()
+    })
+    .unwrap();
+    run(&mut tripod, &walk, 2.0, DT);
+    let o = tripod.tick(DT, &walk).unwrap();
+    assert!((o.velocity.vx_m_s - 0.12).abs() < 1e-6, "{:?}", o.velocity);
+
+    // The cap holds against a slowest frequency above it too: standing, the
+    // wave steps at 0.8333 Hz, not at a 1 Hz minimum.
+    let mut standing = GaitEngine::new(EngineConfig {
+        min_frequency_hz: 1.0,
+        ..config
+    })
+    .unwrap();
+    let outs = run(&mut standing, &cmd(0.0, 0.0, 0.0), 2.0, DT);
+    let hz = outs.last().unwrap().frequency_hz;
+    assert!((hz - 1.0 / 1.2).abs() < 1e-4, "{hz} Hz");
+}
+
+/// Turning, the top speed holds for the fastest ground under a neutral
+/// point (the outer legs'), and the command's direction is kept: the yaw
+/// rate and the forward speed scale together.
+#[test]
+fn the_top_speed_scales_a_turning_command_keeping_its_direction() {
+    let config = EngineConfig {
+        mode: GaitMode::Fixed(Gait::wave()),
+        min_swing_s: 0.2,
+        ..EngineConfig::default()
+    };
+    let mut e = GaitEngine::new(config).unwrap();
+    let turn = cmd(0.1, 0.0, 0.5);
+    run(&mut e, &turn, 4.0, DT);
+    let o = *e.tick(DT, &turn).unwrap();
+    let fastest = e
+        .neutral_feet_m()
+        .iter()
+        .map(|n| {
+            let g = o.velocity.ground_velocity_at(*n);
+            (g[0] * g[0] + g[1] * g[1]).sqrt()
+        })
+        .fold(0.0f32, f32::max);
+    assert!(
+        (fastest - 0.06).abs() < 1e-5,
+        "fastest ground speed {fastest}"
+    );
+    assert!(
+        (o.velocity.yaw_rate_rad_s / o.velocity.vx_m_s - 5.0).abs() < 1e-4,
+        "{:?}",
+        o.velocity
+    );
+    assert!(o.velocity.vx_m_s < 0.06, "{:?}", o.velocity);
+}
