@@ -123,6 +123,19 @@ def test_engine_speed_limit_is_configurable():
             hx.GaitEngine(max_speed_m_s=bad)
 
 
+def test_engine_walks_a_gait_at_its_top_speed():
+    # The wave (duty 5/6) with swings of at least 0.2 s and 0.06 m strokes tops out at
+    # 0.06 x (1/6) / (5/6 x 0.2) = 0.06 m/s; commanded 0.1 m/s it walks that, and says so.
+    engine = hx.GaitEngine("wave", engine={"min_swing_s": 0.2})
+    assert engine.top_speed_m_s == pytest.approx(0.06, rel=1e-5)
+    engine.run(0.01, np.tile([0.1, 0.0, 0.0], (400, 1)))
+    assert engine.velocity[0] == pytest.approx(0.06, abs=1e-5)
+    assert engine.frequency_hz <= 1.0 / 1.2 + 1e-4
+    # Longer than the swing duration (0.2 s) is out of range, named.
+    with pytest.raises(hx.GaitError, match="min swing"):
+        hx.GaitEngine("wave", engine={"min_swing_s": 0.3})
+
+
 def test_engine_gait_switch_keeps_support():
     engine = hx.GaitEngine()
     engine.run(0.01, np.tile([0.05, 0.0, 0.0], (100, 1)))

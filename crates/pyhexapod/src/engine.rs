@@ -25,7 +25,7 @@ pub struct PyGaitEngine {
 
 /// The walk parameters an `engine` dict may set: `EngineConfig` field names, and
 /// `max_speed_m_s` for the command limit.
-pub(crate) const ENGINE_OPTIONS: [&str; 8] = [
+pub(crate) const ENGINE_OPTIONS: [&str; 9] = [
     "stand_height_m",
     "foot_radius_m",
     "lift_height_m",
@@ -33,6 +33,7 @@ pub(crate) const ENGINE_OPTIONS: [&str; 8] = [
     "max_stride_m",
     "min_frequency_hz",
     "swing_duration_s",
+    "min_swing_s",
     "max_speed_m_s",
 ];
 
@@ -70,6 +71,7 @@ pub(crate) fn apply_engine_options(
             "max_stride_m" => &mut config.max_stride_m,
             "min_frequency_hz" => &mut config.min_frequency_hz,
             "swing_duration_s" => &mut config.swing_duration_s,
+            "min_swing_s" => &mut config.min_swing_s,
             "max_speed_m_s" => &mut config.limits.max_speed_m_s,
             _ => {
                 return Err(errors::GaitError::new_err(format!(
@@ -127,7 +129,7 @@ impl PyGaitEngine {
     /// max_speed_m_s: the command limit (gait-core's default is conservative; the simulated
     /// robot's walker uses 0.25); engine: a dict of walk parameters by name (stand_height_m,
     /// foot_radius_m, lift_height_m, lift_crispness, max_stride_m, min_frequency_hz,
-    /// swing_duration_s, max_speed_m_s); a name given both ways is a GaitError.
+    /// swing_duration_s, min_swing_s, max_speed_m_s); a name given both ways is a GaitError.
     #[new]
     #[pyo3(signature = (gait = None, *, geometry = None, stand_height_m = None, max_speed_m_s = None,
         engine = None))]
@@ -225,6 +227,14 @@ impl PyGaitEngine {
         }
     }
     /// True while a gait transition is in progress.
+    /// The top speed of the gait in effect, m/s: the fastest the ground may move under a
+    /// neutral point, a stance stroke of `max_stride_m` at the highest stepping frequency
+    /// (swings of `min_swing_s`). A faster command is walked at this speed, in its direction.
+    #[getter]
+    fn top_speed_m_s(&self) -> f64 {
+        self.inner.top_speed_m_s() as f64
+    }
+
     #[getter]
     fn in_transition(&self) -> bool {
         self.inner.in_transition()
