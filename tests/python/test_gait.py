@@ -131,9 +131,9 @@ def test_engine_walks_a_gait_at_its_top_speed():
     engine.run(0.01, np.tile([0.1, 0.0, 0.0], (400, 1)))
     assert engine.velocity[0] == pytest.approx(0.06, abs=1e-5)
     assert engine.frequency_hz <= 1.0 / 1.2 + 1e-4
-    # Longer than the swing duration (0.2 s) is out of range, named.
+    # Out of range (0.01-10 s) is an error that names it.
     with pytest.raises(hx.GaitError, match="min swing"):
-        hx.GaitEngine("wave", engine={"min_swing_s": 0.3})
+        hx.GaitEngine("wave", engine={"min_swing_s": 0.0})
 
 
 def test_engine_gait_switch_keeps_support():

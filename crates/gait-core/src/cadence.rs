@@ -81,8 +81,9 @@ pub(crate) fn max_frequency_hz(cfg: &EngineConfig, swing_fraction: f32) -> f32 {
 /// Frequency: the stepping frequency (Hz) at which no stance stroke is
 /// longer than `max_stride_m`, at most [`max_frequency_hz`] (the body's
 /// speed is held to what that allows, `GaitEngine::top_speed_m_s`), moved
-/// from the last tick's `last_hz` by at most `max_frequency_rate_hz_s`. `ground_v_m_s` is the ground velocity
-/// under each neutral point (body frame, m/s).
+/// from the last tick's `last_hz` by at most `max_frequency_rate_hz_s`.
+/// `ground_v_m_s` is the ground velocity under each neutral point (body
+/// frame, m/s).
 #[inline]
 pub(crate) fn frequency(
     cfg: &EngineConfig,

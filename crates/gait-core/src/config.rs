@@ -54,7 +54,8 @@ pub struct EngineConfig {
     pub swing_duration_s: f32,
     /// The shortest swing (s) asked of the servos, in any gait: it caps the
     /// stepping frequency of each gait and with it the gait's top speed
-    /// ([`EngineConfig::top_speed_m_s`]). At most `swing_duration_s`.
+    /// ([`EngineConfig::top_speed_m_s`]). Longer than `swing_duration_s`,
+    /// it lengthens the speed-driven mode's swings too.
     pub min_swing_s: f32,
     /// Command limits and acceleration limits.
     pub limits: CommandLimits,
@@ -140,12 +141,7 @@ impl EngineConfig {
             1e4,
         )?;
         in_range("swing duration (s)", self.swing_duration_s, 0.01, 10.0)?;
-        in_range(
-            "min swing (s)",
-            self.min_swing_s,
-            0.01,
-            self.swing_duration_s,
-        )?;
+        in_range("min swing (s)", self.min_swing_s, 0.01, 10.0)?;
         in_range("coupling (cycles/s)", self.coupling_hz, 0.0, 100.0)?;
         in_range("max phase correction", self.max_phase_correction, 0.0, 0.9)?;
         in_range("transition (cycles)", self.transition_cycles, 0.05, 100.0)?;

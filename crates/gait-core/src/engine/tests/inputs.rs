@@ -189,8 +189,7 @@ fn each_parameter_out_of_its_range_is_an_error_naming_it() {
             0.01,
             10.0,
         ),
-        // At most the swing duration, 0.2 s by default.
-        ("min swing (s)", |c, v| c.min_swing_s = v, 0.01, 0.2),
+        ("min swing (s)", |c, v| c.min_swing_s = v, 0.01, 10.0),
         ("coupling (cycles/s)", |c, v| c.coupling_hz = v, 0.0, 100.0),
         (
             "max phase correction",

@@ -217,7 +217,7 @@ fn joint_angles_reproduce_the_foot_points() {
 /// The shortest swing caps a fixed gait's stepping frequency, and the body
 /// walks at the gait's top speed instead of a faster command. With
 /// `min_swing_s` 0.2 s the wave (duty 5/6) steps at most at
-/// (1/6) / 0.2 = 0.8333 Hz, and a 0.06 m/s stroke limit gives it a top
+/// (1/6) / 0.2 = 0.8333 Hz, and a 0.06 m stroke limit gives it a top
 /// speed of 0.06 x (1/6) / (5/6 x 0.2) = 0.06 m/s: commanded 0.12 m/s, it
 /// walks 0.06, every swing lasts 0.2 s (50 ticks; the stride rule alone
 /// would step at 1.67 Hz, swings of 0.1 s), and no stance stroke is longer
@@ -305,4 +305,24 @@ fn the_top_speed_scales_a_turning_command_keeping_its_direction() {
         o.velocity
     );
     assert!(o.velocity.vx_m_s < 0.06, "{:?}", o.velocity);
+}
+
+/// A shortest swing longer than the speed-driven mode's swing duration
+/// wins: with `min_swing_s` 0.3 s against `swing_duration_s` 0.2 s, the
+/// speed-driven swings last 0.3 s (75 ticks), not 0.2.
+#[test]
+fn min_swing_lengthens_the_speed_driven_swings() {
+    let mut e = GaitEngine::new(EngineConfig {
+        mode: GaitMode::SpeedDriven,
+        min_swing_s: 0.3,
+        ..EngineConfig::default()
+    })
+    .unwrap();
+    let walk = cmd(0.06, 0.0, 0.0);
+    run(&mut e, &walk, 4.0, DT);
+    let (swings, _) = phase_durations(&run(&mut e, &walk, 6.0, DT));
+    assert!(swings.len() >= 12, "{} swings", swings.len());
+    for s in &swings {
+        assert!((73..=77).contains(s), "a swing of {s} ticks");
+    }
 }
