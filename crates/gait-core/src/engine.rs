@@ -6,8 +6,8 @@
 //! stay in its workspace); pick
 //! the gait (fixed, in transition, or from the speed); choose the stepping
 //! frequency so that no stance stroke exceeds `max_stride_m` (rate-limited,
-//! so touch-down targets never jump; no swing shorter than `min_swing_s`,
-//! which sets each gait's top speed); advance the coupled oscillators; end
+//! so touch-down targets never jump; at most the frequency whose swing
+//! lasts `min_swing_s`, which sets each gait's top speed); advance the coupled oscillators; end
 //! swings (phase reached the end of swing, or early touch-down sensed);
 //! start swings at each leg's phase wrap or posterior extreme position
 //! unless a gate holds it; move the feet (stance: straight line with the
