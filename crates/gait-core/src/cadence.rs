@@ -70,6 +70,15 @@ pub(crate) fn select_gait(
     }
 }
 
+/// The square of the fastest ground speed among `ground_v_m_s` (m²/s²):
+/// the one the stride rule steps for.
+#[inline]
+pub(crate) fn fastest_sq(ground_v_m_s: &[[f32; 2]; LEG_COUNT]) -> f32 {
+    ground_v_m_s
+        .iter()
+        .fold(0.0f32, |m, gv| m.max(gv[0] * gv[0] + gv[1] * gv[1]))
+}
+
 /// The highest stepping frequency (Hz) of a gait whose swing takes
 /// `swing_fraction` of a cycle: the one whose swing lasts
 /// `min_swing_s`, the shortest swing the engine asks of the servos.
@@ -93,10 +102,7 @@ pub(crate) fn frequency(
     last_hz: f32,
     dt_s: f32,
 ) -> f32 {
-    let mut fastest_sq = 0.0f32;
-    for gv in ground_v_m_s {
-        fastest_sq = fastest_sq.max(gv[0] * gv[0] + gv[1] * gv[1]);
-    }
+    let fastest_sq = fastest_sq(ground_v_m_s);
     let base_hz = match mode {
         GaitMode::Fixed(_) => cfg.min_frequency_hz,
         GaitMode::SpeedDriven => cfg

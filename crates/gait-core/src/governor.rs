@@ -9,6 +9,7 @@
 //! gate holds a leg at the edge): the one case where the acceleration
 //! limits give way.
 
+use crate::cadence;
 use crate::command::BodyCommand;
 use crate::config::EngineConfig;
 use crate::leg::LEG_COUNT;
@@ -91,11 +92,7 @@ pub(crate) fn top_speed_limited(
     top_m_s: f32,
     command: &BodyCommand,
 ) -> BodyCommand {
-    let mut fastest_sq = 0.0f32;
-    for n in neutral_body_m {
-        let gv = command.ground_velocity_at(*n);
-        fastest_sq = fastest_sq.max(gv[0] * gv[0] + gv[1] * gv[1]);
-    }
+    let fastest_sq = cadence::fastest_sq(&neutral_body_m.map(|n| command.ground_velocity_at(n)));
     if fastest_sq <= top_m_s * top_m_s {
         return *command;
     }

@@ -214,6 +214,15 @@ fn joint_angles_reproduce_the_foot_points() {
     }
 }
 
+/// The wave gait with swings of at least 0.2 s: top speed 0.06 m/s.
+fn wave_with_min_swing_0_2() -> EngineConfig {
+    EngineConfig {
+        mode: GaitMode::Fixed(Gait::wave()),
+        min_swing_s: 0.2,
+        ..EngineConfig::default()
+    }
+}
+
 /// The shortest swing caps a fixed gait's stepping frequency, and the body
 /// walks at the gait's top speed instead of a faster command. With
 /// `min_swing_s` 0.2 s the wave (duty 5/6) steps at most at
@@ -225,11 +234,7 @@ fn joint_angles_reproduce_the_foot_points() {
 /// kept.
 #[test]
 fn a_fixed_gait_never_swings_faster_than_min_swing_and_walks_at_its_top_speed() {
-    let config = EngineConfig {
-        mode: GaitMode::Fixed(Gait::wave()),
-        min_swing_s: 0.2,
-        ..EngineConfig::default()
-    };
+    let config = wave_with_min_swing_0_2();
     assert!((config.top_speed_m_s(&Gait::wave()) - 0.06).abs() < 1e-6);
     assert!((config.top_speed_m_s(&Gait::tripod()) - 0.3).abs() < 1e-6);
     let mut e = GaitEngine::new(config).unwrap();
@@ -278,11 +283,7 @@ fn a_fixed_gait_never_swings_faster_than_min_swing_and_walks_at_its_top_speed() 
 /// rate and the forward speed scale together.
 #[test]
 fn the_top_speed_scales_a_turning_command_keeping_its_direction() {
-    let config = EngineConfig {
-        mode: GaitMode::Fixed(Gait::wave()),
-        min_swing_s: 0.2,
-        ..EngineConfig::default()
-    };
+    let config = wave_with_min_swing_0_2();
     let mut e = GaitEngine::new(config).unwrap();
     let turn = cmd(0.1, 0.0, 0.5);
     run(&mut e, &turn, 4.0, DT);
