@@ -155,8 +155,16 @@ fn fraction_inside(px: f32, py: f32, dx: f32, dy: f32, r: f32) -> f32 {
         // Already outside (only through rounding): allow inward motion only.
         return if b < 0.0 { 1.0 } else { 0.0 };
     }
-    let disc = b * b - 4.0 * a * c;
-    ((-b + math::sqrt(disc.max(0.0))) / (2.0 * a)).clamp(0.0, 1.0)
+    let root = math::sqrt((b * b - 4.0 * a * c).max(0.0));
+    // The larger root. For an outward step (b > 0) `-b + root` cancels, so
+    // take its product form -2c / (b + root), the same root without the
+    // cancellation (off by 1e-5 of the step in f32 near the edge otherwise).
+    let k = if b > 0.0 {
+        -2.0 * c / (b + root)
+    } else {
+        (-b + root) / (2.0 * a)
+    };
+    k.clamp(0.0, 1.0)
 }
 
 #[cfg(test)]
