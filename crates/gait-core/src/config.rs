@@ -57,6 +57,20 @@ pub struct EngineConfig {
     /// ([`EngineConfig::top_speed_m_s`]). Longer than `swing_duration_s`,
     /// it lengthens the speed-driven mode's swings too.
     pub min_swing_s: f32,
+    /// Load sharing (m/s per N; 0, the default, turns it off): with sensed
+    /// foot loads ([`Inputs::loads_n`](crate::Inputs)), each stance foot
+    /// moves down at this rate per newton it carries under the stance
+    /// feet's mean load, and up per newton over it. On four or more feet a
+    /// body on stiff legs rests on whichever reach down furthest, so a foot
+    /// can stand on the ground unloaded (the one diagonal to a swinging
+    /// corner leg, a foot just landed): sharing loads it, and the body
+    /// keeps its height (the moves add up to nothing). On the simulated
+    /// hexapod 0.001 loads the wave's hind legs (see
+    /// `docs/performance/sim-rapier.md`).
+    pub load_sharing_m_s_n: f32,
+    /// The deepest a stance foot goes below the ground plane to share load
+    /// (m); with sharing on, the workspace check covers it.
+    pub load_sharing_max_m: f32,
     /// Command limits and acceleration limits.
     pub limits: CommandLimits,
     /// Oscillator coupling (cycles/s).
@@ -88,6 +102,8 @@ impl Default for EngineConfig {
             max_frequency_rate_hz_s: 3.0,
             swing_duration_s: 0.2,
             min_swing_s: 0.15,
+            load_sharing_m_s_n: 0.0,
+            load_sharing_max_m: 0.01,
             limits: CommandLimits::default(),
             coupling_hz: 1.0,
             max_phase_correction: 0.5,
@@ -142,6 +158,8 @@ impl EngineConfig {
         )?;
         in_range("swing duration (s)", self.swing_duration_s, 0.01, 10.0)?;
         in_range("min swing (s)", self.min_swing_s, 0.01, 10.0)?;
+        in_range("load sharing (m/s/N)", self.load_sharing_m_s_n, 0.0, 1.0)?;
+        in_range("load sharing depth (m)", self.load_sharing_max_m, 0.0, 1.0)?;
         in_range("coupling (cycles/s)", self.coupling_hz, 0.0, 100.0)?;
         in_range("max phase correction", self.max_phase_correction, 0.0, 0.9)?;
         in_range("transition (cycles)", self.transition_cycles, 0.05, 100.0)?;
@@ -155,6 +173,22 @@ impl EngineConfig {
         self.check_workspace(&neutral_feet(self), None)
     }
 
+    /// The heights of a stance foot above the ground plane that bound its
+    /// workspace (m): on it, raised as far as an early touch-down leaves
+    /// it, and lowered by the deepest load sharing (when it is on).
+    pub(crate) fn stance_heights_m(&self) -> [f32; 3] {
+        let sharing = self.load_sharing_m_s_n > 0.0;
+        [
+            0.0,
+            EARLY_TOUCHDOWN_LIFT * self.lift_height_m,
+            if sharing {
+                -self.load_sharing_max_m
+            } else {
+                0.0
+            },
+        ]
+    }
+
     /// The workspace check of [`EngineConfig::validate`] for the neutral
     /// points `neutral`, every leg but `skip`.
     pub(crate) fn check_workspace(
@@ -165,9 +199,7 @@ impl EngineConfig {
         for leg in Leg::ALL.into_iter().filter(|l| Some(*l) != skip) {
             let n = neutral[leg.index()];
             self.geometry.inverse(leg, n)?;
-            // On the ground, and raised as far as an early touch-down leaves
-            // a stance foot.
-            for raised_m in [0.0, EARLY_TOUCHDOWN_LIFT * self.lift_height_m] {
+            for raised_m in self.stance_heights_m() {
                 for k in 0..16 {
                     let (s, c) = math::sin_cos(k as f32 * math::TAU / 16.0);
                     let r_m = self.max_stride_m;

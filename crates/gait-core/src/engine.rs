@@ -104,6 +104,11 @@ pub struct Inputs {
     /// Sensed ground contact per leg (threshold a load sensor yourself);
     /// `None` walks open loop.
     pub contacts: Option<[bool; LEG_COUNT]>,
+    /// Sensed normal force per foot (N, finite and >= 0), e.g. a load
+    /// cell's mean over the control period: with it the stance feet share
+    /// the body's weight (see [`EngineConfig::load_sharing_m_s_n`]).
+    /// `None`: no load sharing.
+    pub loads_n: Option<[f32; LEG_COUNT]>,
 }
 
 impl Inputs {
@@ -112,6 +117,7 @@ impl Inputs {
         Self {
             command,
             contacts: None,
+            loads_n: None,
         }
     }
 
@@ -120,7 +126,29 @@ impl Inputs {
         Self {
             command,
             contacts: Some(contacts),
+            loads_n: None,
         }
+    }
+
+    /// A command with sensed contacts and foot loads (N).
+    pub const fn with_loads(
+        command: BodyCommand,
+        contacts: [bool; LEG_COUNT],
+        loads_n: [f32; LEG_COUNT],
+    ) -> Self {
+        Self {
+            command,
+            contacts: Some(contacts),
+            loads_n: Some(loads_n),
+        }
+    }
+
+    /// Checks the foot loads: each finite and >= 0.
+    fn check(&self) -> Result<(), Error> {
+        for f in self.loads_n.iter().flatten() {
+            in_range("foot load (N)", *f, 0.0, f32::MAX)?;
+        }
+        Ok(())
     }
 }
 
@@ -311,6 +339,7 @@ impl GaitEngine {
     pub fn tick(&mut self, dt_s: f32, inputs: &Inputs) -> Result<&Output, Error> {
         in_range("time step (s)", dt_s, 1e-7, MAX_DT_S)?;
         self.config.limits.check(&inputs.command)?;
+        inputs.check()?;
         let cfg = &self.config;
         let mut st = self.state;
         st.turn_rad = self.turn_step(dt_s);
@@ -356,6 +385,9 @@ impl GaitEngine {
             stance_s: stepping.stance_s,
         };
         self.move_feet(&mut st.legs, &lifted, &feet, dt_s);
+        if let Some(loads_n) = inputs.loads_n {
+            self.share_load(&mut st.legs, &lifted, &neutral, &loads_n, dt_s);
+        }
 
         let phases = st.osc.phases();
         let mut out = self.output;
@@ -483,6 +515,46 @@ impl GaitEngine {
                     cfg.lift_crispness,
                     leg.swing_u,
                 );
+            }
+        }
+    }
+
+    /// Load sharing: each stance foot that stays down moves down if it
+    /// carries less than the stance feet's mean load and up if more, at
+    /// `load_sharing_m_s_n` per newton of difference, so the moves add up
+    /// to nothing (the body keeps its height) while the weight spreads over
+    /// every foot. A foot stays between `load_sharing_max_m` below the
+    /// ground plane and as high as an early touch-down leaves it (the
+    /// checked workspace).
+    #[inline]
+    fn share_load(
+        &self,
+        legs: &mut [LegState; LEG_COUNT],
+        lifted: &[bool; LEG_COUNT],
+        neutral: &[[f32; 3]; LEG_COUNT],
+        loads_n: &[f32; LEG_COUNT],
+        dt_s: f32,
+    ) {
+        let cfg = &self.config;
+        if cfg.load_sharing_m_s_n == 0.0 {
+            return;
+        }
+        let sharing = |i: usize, leg: &LegState| leg.stance && !lifted[i] && !leg.disabled;
+        let (mut count, mut total_n) = (0u8, 0.0f32);
+        for (i, leg) in legs.iter().enumerate() {
+            if sharing(i, leg) {
+                count += 1;
+                total_n += loads_n[i];
+            }
+        }
+        // (With no foot sharing there is nothing to move.)
+        let mean_n = total_n / f32::from(count.max(1));
+        let [_, raised_m, _] = cfg.stance_heights_m();
+        for (i, leg) in legs.iter_mut().enumerate() {
+            if sharing(i, leg) {
+                let plane_m = neutral[i][2];
+                let z = leg.foot_m[2] + cfg.load_sharing_m_s_n * (loads_n[i] - mean_n) * dt_s;
+                leg.foot_m[2] = z.clamp(plane_m - cfg.load_sharing_max_m, plane_m + raised_m);
             }
         }
     }

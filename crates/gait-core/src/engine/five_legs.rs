@@ -13,7 +13,6 @@ use crate::error::Error;
 use crate::leg::{LEG_COUNT, Leg, Side};
 use crate::leg_state::LegState;
 use crate::math;
-use crate::touchdown::EARLY_TOUCHDOWN_LIFT;
 use crate::trajectory;
 
 impl GaitEngine {
@@ -157,14 +156,14 @@ impl GaitEngine {
         cfg.geometry.inverse(leg, stow)?;
         for k in 0..16 {
             let (s, c) = math::sin_cos(k as f32 * math::TAU / 16.0);
-            let edge = |raised: f32| [n[0] + r_m * c, n[1] + r_m * s, n[2] + raised * lift_m];
+            let edge = |raised_m: f32| [n[0] + r_m * c, n[1] + r_m * s, n[2] + raised_m];
             let landing = [n[0] + 0.5 * r_m * c, n[1] + 0.5 * r_m * s, n[2]];
             let along = [0.25, 0.5, 0.75].map(|u| stow_path(edge(0.0), stow, cfg, u));
             for j in 1..20 {
                 let u = j as f32 / 20.0;
-                for raised in [0.0, EARLY_TOUCHDOWN_LIFT] {
+                for raised_m in cfg.stance_heights_m() {
                     cfg.geometry
-                        .inverse(leg, stow_path(edge(raised), stow, cfg, u))?;
+                        .inverse(leg, stow_path(edge(raised_m), stow, cfg, u))?;
                 }
                 for from in [stow, along[0], along[1], along[2]] {
                     let lift = trajectory::swing_lift_m(lift_m, from[2] - n[2]);

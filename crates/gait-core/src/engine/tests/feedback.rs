@@ -199,3 +199,174 @@ fn a_neighbour_in_the_air_holds_a_lift_off_unless_it_lands_next_tick() {
     let tie = lf_lift_tick(0.5 - step);
     assert_eq!(tie, 200, "LM landing next tick: LF lifted at tick {tie}");
 }
+
+/// A wave walk with load sharing at `gain` (m/s/N), settled.
+fn sharing_wave(gain: f32) -> GaitEngine {
+    let mut cfg = EngineConfig::with_gait(Gait::wave());
+    cfg.load_sharing_m_s_n = gain;
+    let mut e = GaitEngine::new(cfg).unwrap();
+    run(&mut e, &cmd(0.05, 0.0, 0.0), 3.0, DT);
+    e
+}
+
+/// Inputs with each stance foot sensed down and carrying `loads_n`.
+fn loaded(e: &GaitEngine, loads_n: [f32; LEG_COUNT]) -> Inputs {
+    Inputs::with_loads(
+        BodyCommand::new(0.05, 0.0, 0.0).unwrap(),
+        e.output().stance,
+        loads_n,
+    )
+}
+
+#[test]
+fn load_sharing_moves_each_stance_foot_by_its_load_against_the_mean() {
+    // One tick from the same state with even and with uneven loads: a
+    // stance foot that stays down moves down 0.002 m/s per newton under
+    // the stance feet's mean load, up per newton over it; the moves add up
+    // to nothing, a swinging foot does not move.
+    let gain = 0.002;
+    let mut even = sharing_wave(gain);
+    let mut uneven = even;
+    let before = even.output().stance;
+    let mut loads_n = [4.0; LEG_COUNT];
+    loads_n[Leg::RH.index()] = 0.0;
+    loads_n[Leg::LF.index()] = 9.0;
+    let a = *even.tick(DT, &loaded(&even, [4.0; LEG_COUNT])).unwrap();
+    let b = *uneven.tick(DT, &loaded(&uneven, loads_n)).unwrap();
+    let sharing: Vec<usize> = (0..LEG_COUNT)
+        .filter(|&i| before[i] && a.stance[i])
+        .collect();
+    assert!(sharing.len() >= 4, "{sharing:?}");
+    assert!(sharing.contains(&Leg::RH.index()) && sharing.contains(&Leg::LF.index()));
+    let mean_n = sharing.iter().map(|&i| loads_n[i]).sum::<f32>() / sharing.len() as f32;
+    let mut total_m = 0.0;
+    for (i, load_n) in loads_n.iter().enumerate() {
+        let dz_m = b.foot_body_m[i][2] - a.foot_body_m[i][2];
+        let want_m = if sharing.contains(&i) {
+            gain * (load_n - mean_n) * DT
+        } else {
+            0.0
+        };
+        assert!(
+            (dz_m - want_m).abs() < 1e-7,
+            "leg {i}: {dz_m} m, want {want_m}"
+        );
+        total_m += dz_m;
+        // Only the height changes.
+        assert_eq!(b.foot_body_m[i][..2], a.foot_body_m[i][..2]);
+    }
+    assert!(total_m.abs() < 1e-7, "the moves add up to {total_m} m");
+    assert!(b.foot_body_m[Leg::RH.index()][2] < a.foot_body_m[Leg::RH.index()][2]);
+}
+
+/// The lowest and highest foot heights of `leg` through its next stance
+/// (from its touch-down) with `load_n` on it and 5 N on the others.
+fn stance_heights_with_load(e: &mut GaitEngine, leg: Leg, load_n: f32) -> (f32, f32) {
+    let i = leg.index();
+    while e.output().stance[i] {
+        e.tick(DT, &cmd(0.05, 0.0, 0.0)).unwrap();
+    }
+    while !e.output().stance[i] {
+        e.tick(DT, &cmd(0.05, 0.0, 0.0)).unwrap();
+    }
+    let (mut lowest_m, mut highest_m) = (f32::MAX, f32::MIN);
+    while e.output().stance[i] {
+        let mut loads_n = [5.0; LEG_COUNT];
+        loads_n[i] = load_n;
+        let o = *e.tick(DT, &loaded(e, loads_n)).unwrap();
+        if o.stance[i] {
+            lowest_m = lowest_m.min(o.foot_body_m[i][2]);
+            highest_m = highest_m.max(o.foot_body_m[i][2]);
+        }
+    }
+    (lowest_m, highest_m)
+}
+
+#[test]
+fn a_stance_foot_shares_load_within_its_checked_workspace() {
+    // 0.01 m/s/N x 5 N is 0.05 m/s: an unloaded foot reaches the 10 mm
+    // sharing depth well within its stance and goes no deeper; a foot
+    // carrying 100 N rises as high as an early touch-down leaves a foot
+    // (a quarter of the 38 mm lift height) and no higher.
+    let mut e = sharing_wave(0.01);
+    let cfg = *e.config();
+    let rh_plane_m = e.neutral_feet_m()[Leg::RH.index()][2];
+    let (lowest_m, _) = stance_heights_with_load(&mut e, Leg::RH, 0.0);
+    let deepest_m = rh_plane_m - cfg.load_sharing_max_m;
+    assert!(
+        (lowest_m - deepest_m).abs() < 1e-6,
+        "{lowest_m} against {deepest_m}"
+    );
+    let lf_plane_m = e.neutral_feet_m()[Leg::LF.index()][2];
+    let (_, highest_m) = stance_heights_with_load(&mut e, Leg::LF, 100.0);
+    let top_m = lf_plane_m + 0.25 * cfg.lift_height_m;
+    assert!(
+        (highest_m - top_m).abs() < 1e-6,
+        "{highest_m} against {top_m}"
+    );
+}
+
+#[test]
+fn load_sharing_is_off_by_default_and_without_loads() {
+    // Off by default: uneven loads walk as contacts alone.
+    let mut loads_n = [4.0; LEG_COUNT];
+    loads_n[Leg::RH.index()] = 0.0;
+    let mut with_loads = sharing_wave(0.0);
+    let mut contacts_only = with_loads;
+    for _ in 0..300 {
+        let i = loaded(&with_loads, loads_n);
+        let a = *with_loads.tick(DT, &i).unwrap();
+        let c = Inputs::with_contacts(i.command, i.contacts.unwrap());
+        assert_eq!(&a, contacts_only.tick(DT, &c).unwrap());
+    }
+    assert_eq!(EngineConfig::default().load_sharing_m_s_n, 0.0);
+    // On, but no loads sensed: nothing moves either.
+    let mut on = sharing_wave(0.002);
+    let mut off = sharing_wave(0.0);
+    for _ in 0..300 {
+        let c = Inputs::with_contacts(
+            BodyCommand::new(0.05, 0.0, 0.0).unwrap(),
+            on.output().stance,
+        );
+        assert_eq!(on.tick(DT, &c).unwrap(), off.tick(DT, &c).unwrap());
+    }
+}
+
+#[test]
+fn a_foot_load_that_is_not_finite_or_negative_is_an_error_that_changes_nothing() {
+    let mut e = sharing_wave(0.002);
+    let before = e;
+    for (bad, negative) in [(f32::NAN, false), (f32::INFINITY, false), (-0.5, true)] {
+        let mut loads_n = [4.0; LEG_COUNT];
+        loads_n[Leg::LM.index()] = bad;
+        let r = e.tick(DT, &loaded(&e, loads_n)).copied();
+        match r {
+            Err(Error::OutOfRange { what, value, .. }) if negative => {
+                assert_eq!((what, value), ("foot load (N)", -0.5))
+            }
+            Err(Error::NonFinite { what }) if !negative => assert_eq!(what, "foot load (N)"),
+            other => panic!("load {bad}: {other:?}"),
+        }
+        assert_eq!(e, before);
+    }
+}
+
+#[test]
+fn a_sharing_depth_out_of_the_legs_reach_is_refused() {
+    // With sharing on, the workspace check covers a stance foot lowered by
+    // the sharing depth: 10 mm is in reach, 15 cm below the ground is not.
+    // With sharing off the depth is not checked.
+    let mut cfg = EngineConfig {
+        load_sharing_m_s_n: 0.001,
+        load_sharing_max_m: 0.01,
+        ..EngineConfig::default()
+    };
+    assert!(GaitEngine::new(cfg).is_ok());
+    cfg.load_sharing_max_m = 0.15;
+    assert!(matches!(
+        GaitEngine::new(cfg),
+        Err(Error::Kinematics { .. })
+    ));
+    cfg.load_sharing_m_s_n = 0.0;
+    assert!(GaitEngine::new(cfg).is_ok());
+}

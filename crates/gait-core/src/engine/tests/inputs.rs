@@ -141,7 +141,7 @@ proptest! {
 #[test]
 fn each_parameter_out_of_its_range_is_an_error_naming_it() {
     type Set = fn(&mut EngineConfig, f32);
-    let cases: [(&str, Set, f32, f32); 18] = [
+    let cases: [(&str, Set, f32, f32); 20] = [
         (
             "max speed (m/s)",
             |c, v| c.limits.max_speed_m_s = v,
@@ -190,6 +190,18 @@ fn each_parameter_out_of_its_range_is_an_error_naming_it() {
             10.0,
         ),
         ("min swing (s)", |c, v| c.min_swing_s = v, 0.01, 10.0),
+        (
+            "load sharing (m/s/N)",
+            |c, v| c.load_sharing_m_s_n = v,
+            0.0,
+            1.0,
+        ),
+        (
+            "load sharing depth (m)",
+            |c, v| c.load_sharing_max_m = v,
+            0.0,
+            1.0,
+        ),
         ("coupling (cycles/s)", |c, v| c.coupling_hz = v, 0.0, 100.0),
         (
             "max phase correction",
