@@ -5,6 +5,7 @@
 //! cargo run --release --example walk -- --gait wave --yaw-rate 0.3 --mcap /tmp/walk.mcap
 //! cargo run --release --example walk -- --fast --json     # WalkerConfig::fast(): dt 1/60
 //! cargo run --release --example walk -- --disable-leg RM --json  # on five legs
+//! cargo run --release --example walk -- --gait wave --load-sharing 0.001 --json
 //! cargo run --release --example walk -- --topology impulse --armature-kg-m2 0 --solver-iterations 16
 //! ```
 //!
@@ -74,6 +75,11 @@ struct Args {
     /// (default: the configuration's).
     #[arg(long)]
     contact_load_fraction: Option<f32>,
+    /// gait-core's load sharing over the stance feet from the sensed foot loads, m/s per
+    /// newton (`EngineConfig::load_sharing_m_s_n`; default 0, off; 0.001 loads the wave's
+    /// hind legs).
+    #[arg(long)]
+    load_sharing: Option<f32>,
     /// A URDF other than assets/hexapod.urdf (joints named by the convention).
     #[arg(long)]
     urdf: Option<PathBuf>,
@@ -154,6 +160,9 @@ fn walker_from(args: &Args, kind: GaitKind) -> Result<Walker, BoxError> {
     }
     if let Some(f) = args.contact_load_fraction {
         config.contact_load_fraction = f;
+    }
+    if let Some(g) = args.load_sharing {
+        config.engine.load_sharing_m_s_n = g;
     }
     if let Some(n) = args.steps_per_control {
         config.physics_steps_per_control = n;

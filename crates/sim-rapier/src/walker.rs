@@ -83,6 +83,8 @@ pub struct Walker {
     heading_ref_rad: f64,
     /// Feet sensed down over the last control period.
     sensed: [bool; 6],
+    /// Each foot's mean normal force over the last control period (N).
+    loads_n: [f32; 6],
     /// The load above which a foot is sensed down (N).
     contact_load_n: f32,
     /// Set when the run failed after its state had advanced, or on `close`: every
@@ -149,9 +151,8 @@ impl Walker {
         let nominal = config.engine.stand_height_m + sim.description().legs[0].foot_radius_m;
         let heading_ref_rad = sim.body_state().roll_pitch_yaw_rad[2] as f64;
         let contact_load_n = config.contact_load_fraction * sim.total_mass_kg() * 9.81 / 6.0;
-        let sensed = sim
-            .foot_contacts()
-            .map(|c| c.normal_force_n > contact_load_n);
+        let loads_n = sim.foot_contacts().map(|c| c.normal_force_n);
+        let sensed = loads_n.map(|f| f > contact_load_n);
         let recorder = Recorder::new(
             control_dt,
             nominal as f64,
@@ -167,6 +168,7 @@ impl Walker {
             log: None,
             heading_ref_rad,
             sensed,
+            loads_n,
             contact_load_n,
             stopped: None,
         })
@@ -248,7 +250,7 @@ impl Walker {
         let dt = self.control_dt_s();
         let (engine_command, heading_ref_rad) = self.heading_hold(command, dt as f64);
         let inputs = if self.config.contact_feedback {
-            Inputs::with_contacts(engine_command, self.sensed)
+            Inputs::with_loads(engine_command, self.sensed, self.loads_n)
         } else {
             Inputs::open_loop(engine_command)
         };
@@ -296,7 +298,8 @@ impl Walker {
         }
         self.last = out;
         let threshold = self.contact_load_n;
-        self.sensed = self.sim.take_mean_foot_forces_n().map(|f| f > threshold);
+        self.loads_n = self.sim.take_mean_foot_forces_n();
+        self.sensed = self.loads_n.map(|f| f > threshold);
         let feet = self.sim.foot_positions_world_m();
         let com = self.sim.center_of_mass_m();
         let stance_now = self.sensed;

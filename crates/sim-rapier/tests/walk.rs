@@ -1,6 +1,6 @@
 //! Closed-loop walking in physics: the checks with physical tolerances.
 
-use gait_core::{BodyCommand, Gait, GaitMode};
+use gait_core::{BodyCommand, Gait, GaitMode, Leg};
 use sim_rapier::{RobotDescription, SimError, Summary, Walker, WalkerConfig};
 
 /// The default walking command of the examples and tests: 0.15 m/s forward.
@@ -77,6 +77,45 @@ fn tetrapod_and_wave_walk_straight_without_falling() {
         // More feet down than the tripod: the measured duty factor is higher.
         assert!(s.duty_factor_measured.iter().sum::<f64>() / 6.0 > 0.6);
     }
+}
+
+#[test]
+fn load_sharing_loads_the_waves_hind_legs() {
+    // The wave on five feet: without load sharing each hind foot stands on
+    // the ground unloaded for part of its stance (the body rests on the
+    // others) and its measured duty factor is under 0.70; the walker's
+    // sensed loads, shared at 0.001 m/s/N, bring both over 0.74 without
+    // shortening any other leg's stance by more than 0.02, at the same
+    // speed and height.
+    let walk = |gain: f32| {
+        let mut config = WalkerConfig::default();
+        config.engine.mode = GaitMode::Fixed(Gait::wave());
+        config.engine.load_sharing_m_s_n = gain;
+        let mut w = Walker::new(RobotDescription::hexapod().unwrap(), config).unwrap();
+        w.run(forward(), 10.0).unwrap();
+        w.summary()
+    };
+    let (off, on) = (walk(0.0), walk(0.001));
+    let hind = [Leg::LH.index(), Leg::RH.index()];
+    for i in hind {
+        assert!(
+            off.duty_factor_measured[i] < 0.70,
+            "off: {:?}",
+            off.duty_factor_measured
+        );
+        assert!(
+            on.duty_factor_measured[i] > 0.74,
+            "on: {:?}",
+            on.duty_factor_measured
+        );
+    }
+    for i in (0..6).filter(|i| !hind.contains(i)) {
+        let (a, b) = (off.duty_factor_measured[i], on.duty_factor_measured[i]);
+        assert!(b > a - 0.02, "leg {i}: {a} -> {b}");
+    }
+    assert_eq!(on.falls, 0);
+    assert!((on.mean_speed_m_s - off.mean_speed_m_s).abs() < 0.005);
+    assert!((on.mean_height_m - off.mean_height_m).abs() < 1e-3);
 }
 
 /// Measured mean yaw rate over `seconds` after a 2 s settling period.
