@@ -136,6 +136,36 @@ def test_engine_walks_a_gait_at_its_top_speed():
         hx.GaitEngine("wave", engine={"min_swing_s": 0.0})
 
 
+def test_engine_shares_load_over_the_stance_feet():
+    # Load sharing at 0.002 m/s/N: from the same state, one tick with RH sensed down but
+    # unloaded and the others at 4 N lowers RH's foot by 0.002 x (mean - 0) x dt and raises
+    # the others a little; the height moves add up to nothing.
+    def settled():
+        e = hx.GaitEngine("wave", engine={"load_sharing_m_s_n": 0.002})
+        e.run(0.01, np.tile([0.05, 0.0, 0.0], (300, 1)))
+        return e
+
+    even, uneven = settled(), settled()
+    down = np.asarray(even.stance, dtype=bool)
+    loads = np.where(down, 4.0, 0.0)
+    uneven_loads = loads.copy()
+    uneven_loads[1] = 0.0  # RH
+    assert down[1]
+    even.tick(0.01, [0.05, 0.0, 0.0], contacts=down, loads_n=loads)
+    uneven.tick(0.01, [0.05, 0.0, 0.0], contacts=down, loads_n=uneven_loads)
+    dz = np.asarray(uneven.foot_body_m)[:, 2] - np.asarray(even.foot_body_m)[:, 2]
+    sharing = down & np.asarray(even.stance, dtype=bool)
+    mean = uneven_loads[sharing].mean()
+    assert dz[1] == pytest.approx(-0.002 * mean * 0.01, abs=1e-7)
+    assert abs(dz.sum()) < 1e-7
+    # Bad loads are GaitErrors that name them; loads need contacts.
+    for bad in (np.nan, -1.0):
+        with pytest.raises((hx.GaitError, ValueError), match="load"):
+            even.tick(0.01, [0.05, 0.0, 0.0], contacts=down, loads_n=np.where(down, bad, 0.0))
+    with pytest.raises(hx.GaitError, match="loads_n needs contacts"):
+        even.tick(0.01, [0.05, 0.0, 0.0], loads_n=loads)
+
+
 def test_engine_gait_switch_keeps_support():
     engine = hx.GaitEngine()
     engine.run(0.01, np.tile([0.05, 0.0, 0.0], (100, 1)))

@@ -25,7 +25,7 @@ pub struct PyGaitEngine {
 
 /// The walk parameters an `engine` dict may set: `EngineConfig` field names, and
 /// `max_speed_m_s` for the command limit.
-pub(crate) const ENGINE_OPTIONS: [&str; 9] = [
+pub(crate) const ENGINE_OPTIONS: [&str; 11] = [
     "stand_height_m",
     "foot_radius_m",
     "lift_height_m",
@@ -34,6 +34,8 @@ pub(crate) const ENGINE_OPTIONS: [&str; 9] = [
     "min_frequency_hz",
     "swing_duration_s",
     "min_swing_s",
+    "load_sharing_m_s_n",
+    "load_sharing_max_m",
     "max_speed_m_s",
 ];
 
@@ -72,6 +74,8 @@ pub(crate) fn apply_engine_options(
             "min_frequency_hz" => &mut config.min_frequency_hz,
             "swing_duration_s" => &mut config.swing_duration_s,
             "min_swing_s" => &mut config.min_swing_s,
+            "load_sharing_m_s_n" => &mut config.load_sharing_m_s_n,
+            "load_sharing_max_m" => &mut config.load_sharing_max_m,
             "max_speed_m_s" => &mut config.limits.max_speed_m_s,
             _ => {
                 return Err(errors::GaitError::new_err(format!(
@@ -129,7 +133,8 @@ impl PyGaitEngine {
     /// max_speed_m_s: the command limit (gait-core's default is conservative; the simulated
     /// robot's walker uses 0.25); engine: a dict of walk parameters by name (stand_height_m,
     /// foot_radius_m, lift_height_m, lift_crispness, max_stride_m, min_frequency_hz,
-    /// swing_duration_s, min_swing_s, max_speed_m_s); a name given both ways is a GaitError.
+    /// swing_duration_s, min_swing_s, load_sharing_m_s_n, load_sharing_max_m, max_speed_m_s); a
+    /// name given both ways is a GaitError.
     #[new]
     #[pyo3(signature = (gait = None, *, geometry = None, stand_height_m = None, max_speed_m_s = None,
         engine = None))]
@@ -145,18 +150,31 @@ impl PyGaitEngine {
             .map(|inner| Self { inner })
             .map_err(errors::gait)
     }
-    /// One tick of `dt_s` (0 < dt_s <= 0.05) with command (vx, vy, yaw_rate) and optional foot contacts (6,).
-    #[pyo3(signature = (dt_s, command, contacts = None))]
+    /// One tick of `dt_s` (0 < dt_s <= 0.05) with command (vx, vy, yaw_rate), optional foot
+    /// contacts (6,) and, with them, optional foot loads in newtons (6,; finite, >= 0) for load
+    /// sharing (engine option `load_sharing_m_s_n`); loads without contacts are a GaitError.
+    #[pyo3(signature = (dt_s, command, contacts = None, loads_n = None))]
     fn tick(
         &mut self,
         dt_s: f64,
         command: F64Arg<'_>,
         contacts: Option<BoolArg<'_>>,
+        loads_n: Option<F64Arg<'_>>,
     ) -> PyResult<()> {
         let cmd = self::command(&command, "command")?;
-        let inputs = match contacts {
-            None => Inputs::open_loop(cmd),
-            Some(c) => Inputs::with_contacts(cmd, arrays::bools::<6>(&c, "contacts")?),
+        let inputs = match (contacts, loads_n) {
+            (None, None) => Inputs::open_loop(cmd),
+            (Some(c), None) => Inputs::with_contacts(cmd, arrays::bools::<6>(&c, "contacts")?),
+            (Some(c), Some(f)) => Inputs::with_loads(
+                cmd,
+                arrays::bools::<6>(&c, "contacts")?,
+                arrays::fixed::<6>(&f, "loads_n")?.map(|v| v as f32),
+            ),
+            (None, Some(_)) => {
+                return Err(errors::GaitError::new_err(
+                    "loads_n needs contacts: pass the feet sensed down too",
+                ));
+            }
         };
         arrays::finite("dt_s", dt_s)?;
         self.inner
