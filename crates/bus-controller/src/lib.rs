@@ -206,7 +206,13 @@ impl Controller {
         let body = clamp(self.command.body_command(), &self.config.engine);
         let thr = self.config.contact_threshold_mn;
         let engine_inputs = match inputs.feet_mn {
-            Some(f) => Inputs::with_contacts(body, f.map(|mn| mn > thr)),
+            // The foot board's loads too (N), for gait-core's load sharing
+            // when the engine configuration turns it on.
+            Some(f) => Inputs::with_loads(
+                body,
+                f.map(|mn| mn > thr),
+                f.map(|mn| f32::from(mn) / 1000.0),
+            ),
             None => Inputs::open_loop(body),
         };
         match self.engine.tick(self.config.dt_s, &engine_inputs) {
@@ -288,6 +294,46 @@ mod tests {
         };
         assert_eq!(CommandBlock::from_bytes(&c.to_bytes()), Some(c));
         assert_eq!(CommandBlock::from_bytes(&[0; 7]), None);
+    }
+
+    #[test]
+    fn foot_board_loads_reach_gait_cores_load_sharing() {
+        // With sharing on, one step with a stance foot at 0 mN and the
+        // others at 5 N lowers that foot against the same step with even
+        // loads: the loads reach gait-core, in newtons.
+        let mut config = ControllerConfig::new(RobotGeometry::phantomx());
+        config.engine.load_sharing_m_s_n = 0.002;
+        let mut even = Controller::new(config).unwrap();
+        let walk = CommandBlock {
+            vx_mm_s: 50,
+            ..CommandBlock::default()
+        };
+        let step = |c: &mut Controller, feet_mn| {
+            c.step(&BusInputs {
+                feet_mn: Some(feet_mn),
+                command: Some(walk),
+            });
+        };
+        for _ in 0..200 {
+            step(&mut even, [5000; 6]);
+        }
+        let i = (0..6).find(|&i| even.engine().output().stance[i]).unwrap();
+        let mut uneven = even.clone();
+        let mut feet_mn = [5000; 6];
+        feet_mn[i] = 0;
+        step(&mut even, [5000; 6]);
+        step(&mut uneven, feet_mn);
+        let z = |c: &Controller| c.engine().output().foot_body_m[i][2];
+        let dt_s = even.config().dt_s;
+        assert!(uneven.engine().output().stance[i]);
+        // 0.002 m/s/N x the stance feet's mean load x dt lower: on the
+        // tripod's three stance feet, two at 5 N and this one at 0, 10/3 N.
+        let want_m = 0.002 * (10.0 / 3.0) * dt_s;
+        let got_m = z(&even) - z(&uneven);
+        assert!(
+            (got_m - want_m).abs() < 1e-6,
+            "{got_m} m lower, want {want_m}"
+        );
     }
 
     #[test]
