@@ -81,9 +81,8 @@ pub struct Walker {
     log: Option<McapLog<File>>,
     /// Reference heading of the heading-hold loop (rad, world yaw).
     heading_ref_rad: f64,
-    /// Feet sensed down over the last control period.
-    sensed: [bool; 6],
-    /// Each foot's mean normal force over the last control period (N).
+    /// Each foot's mean normal force over the last control period (N); a foot
+    /// is sensed down above `contact_load_n` ([`Walker::sensed_contacts`]).
     loads_n: [f32; 6],
     /// The load above which a foot is sensed down (N).
     contact_load_n: f32,
@@ -152,7 +151,6 @@ impl Walker {
         let heading_ref_rad = sim.body_state().roll_pitch_yaw_rad[2] as f64;
         let contact_load_n = config.contact_load_fraction * sim.total_mass_kg() * 9.81 / 6.0;
         let loads_n = sim.foot_contacts().map(|c| c.normal_force_n);
-        let sensed = loads_n.map(|f| f > contact_load_n);
         let recorder = Recorder::new(
             control_dt,
             nominal as f64,
@@ -167,7 +165,6 @@ impl Walker {
             last: out,
             log: None,
             heading_ref_rad,
-            sensed,
             loads_n,
             contact_load_n,
             stopped: None,
@@ -250,7 +247,7 @@ impl Walker {
         let dt = self.control_dt_s();
         let (engine_command, heading_ref_rad) = self.heading_hold(command, dt as f64);
         let inputs = if self.config.contact_feedback {
-            Inputs::with_loads(engine_command, self.sensed, self.loads_n)
+            Inputs::with_loads(engine_command, self.sensed_contacts(), self.loads_n)
         } else {
             Inputs::open_loop(engine_command)
         };
@@ -297,12 +294,10 @@ impl Walker {
             self.sim.step()?;
         }
         self.last = out;
-        let threshold = self.contact_load_n;
         self.loads_n = self.sim.take_mean_foot_forces_n();
-        self.sensed = self.loads_n.map(|f| f > threshold);
         let feet = self.sim.foot_positions_world_m();
         let com = self.sim.center_of_mass_m();
-        let stance_now = self.sensed;
+        let stance_now = self.sensed_contacts();
         let margin = gait_core::stability_margin_m(&feet, &stance_now, [com[0], com[1]]);
         self.recorder.push(Sample {
             time_s: self.sim.time_s(),
@@ -418,6 +413,6 @@ impl Walker {
     /// Feet sensed down over the last control period (see
     /// [`WalkerConfig::contact_load_fraction`]): what gait-core is fed back.
     pub fn sensed_contacts(&self) -> [bool; 6] {
-        self.sensed
+        self.loads_n.map(|f| f > self.contact_load_n)
     }
 }
