@@ -7,7 +7,10 @@
 //! the gait (fixed, in transition, or from the speed); choose the stepping
 //! frequency so that no stance stroke exceeds `max_stride_m` (rate-limited,
 //! so touch-down targets never jump; at most the frequency whose swing
-//! lasts `min_swing_s`, which sets each gait's top speed); advance the coupled oscillators; end
+//! lasts `min_swing_s`, which sets each gait's top speed); advance the coupled
+//! oscillators (a swinging leg's phase no faster than a `min_swing_s` swing:
+//! a leg a gate held behind the pattern catches up in stance, not by a
+//! shorter swing than the servos were planned for); end
 //! swings (phase reached the end of swing, or early touch-down sensed);
 //! start swings at each leg's phase wrap or posterior extreme position
 //! unless a gate holds it; move the feet (stance: straight line with the
@@ -418,9 +421,17 @@ impl GaitEngine {
     ) -> [bool; LEG_COUNT] {
         let cfg = &self.config;
         let choice = &stepping.choice;
-        let rates_hz = st
+        let mut rates_hz = st
             .osc
             .rates(stepping.frequency_hz, &choice.gait.offsets_cycles());
+        // No swing shorter than `min_swing_s`: the coupling may slow a
+        // swinging leg, never speed it past that swing's rate.
+        let swing_cap_hz = cadence::max_frequency_hz(cfg, choice.swing_fraction);
+        for (r, leg) in rates_hz.iter_mut().zip(st.legs.iter()) {
+            if !leg.stance && !leg.stowed {
+                *r = r.min(swing_cap_hz);
+            }
+        }
         let mut proposed_phase = st.osc.phases();
         for (p, r) in proposed_phase.iter_mut().zip(rates_hz.iter()) {
             *p += r * dt_s;

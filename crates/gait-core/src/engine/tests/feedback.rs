@@ -370,3 +370,48 @@ fn a_sharing_depth_out_of_the_legs_reach_is_refused() {
     cfg.load_sharing_m_s_n = 0.0;
     assert!(GaitEngine::new(cfg).is_ok());
 }
+
+#[test]
+fn a_leg_held_at_lift_off_swings_no_faster_than_min_swing() {
+    // The wave at its top speed swings for exactly `min_swing_s` (0.15 s,
+    // 37.5 ticks). LM reads unloaded for 2 s, so its neighbour LF is held
+    // at its phase wrap, up to `max_liftoff_delay_cycles`, behind the
+    // pattern. The coupling pulls LF back, but in stance: each of its
+    // swings still lasts `min_swing_s` (to the tick), where catching up in
+    // the air would ask the servos for up to `1 + max_phase_correction`
+    // times the planned speed.
+    let cfg = EngineConfig::with_gait(Gait::wave());
+    let mut e = GaitEngine::new(cfg).unwrap();
+    let walk = cmd(0.12, 0.0, 0.0);
+    run(&mut e, &walk, 4.0, DT);
+    assert!((e.output().velocity.vx_m_s - e.top_speed_m_s()).abs() < 1e-4);
+    let nominal = cfg.min_swing_s / DT;
+    let lf = Leg::LF.index();
+    let (mut lifted_at, mut swings, mut held) = (None, Vec::new(), 0usize);
+    for k in 0..1500 {
+        let mut contacts = e.output().stance;
+        if k < 500 {
+            contacts[Leg::LM.index()] = false;
+        }
+        let was_stance = e.output().stance[lf];
+        let o = *e
+            .tick(DT, &Inputs::with_contacts(walk.command, contacts))
+            .unwrap();
+        held += usize::from(was_stance && o.stance[lf] && e.state.legs[lf].held_s > 0.0);
+        if was_stance && !o.stance[lf] {
+            lifted_at = Some(k);
+        }
+        if let (Some(t0), false, true) = (lifted_at, was_stance, o.stance[lf]) {
+            swings.push(k - t0);
+            lifted_at = None;
+        }
+    }
+    assert!(held > 10, "LF was held {held} ticks");
+    assert!(swings.len() >= 4, "{swings:?}");
+    for s in &swings {
+        assert!(
+            (*s as f32 - nominal).abs() <= 1.0,
+            "LF swings {swings:?} ticks, min swing {nominal}"
+        );
+    }
+}
