@@ -5,7 +5,7 @@
 //! cargo run --release --example walk -- --gait wave --yaw-rate 0.3 --mcap /tmp/walk.mcap
 //! cargo run --release --example walk -- --fast --json     # WalkerConfig::fast(): dt 1/60
 //! cargo run --release --example walk -- --disable-leg RM --json  # on five legs
-//! cargo run --release --example walk -- --gait wave --load-sharing 0.001 --json
+//! cargo run --release --example walk -- --gait wave --load-sharing 0 --json
 //! cargo run --release --example walk -- --topology impulse --armature-kg-m2 0 --solver-iterations 16
 //! ```
 //!
@@ -76,8 +76,8 @@ struct Args {
     #[arg(long)]
     contact_load_fraction: Option<f32>,
     /// gait-core's load sharing over the stance feet from the sensed foot loads, m/s per
-    /// newton (`EngineConfig::load_sharing_m_s_n`; default 0, off; 0.001 loads the wave's
-    /// hind legs).
+    /// newton (`EngineConfig::load_sharing_m_s_n`; the walker's presets use 0.0005, which
+    /// loads the wave's hind legs; 0 turns it off).
     #[arg(long)]
     load_sharing: Option<f32>,
     /// A URDF other than assets/hexapod.urdf (joints named by the convention).

@@ -42,6 +42,11 @@ impl Default for WalkerConfig {
         // Our robot's servos allow a faster walk than gait-core's conservative default
         // (its yaw-rate limit stays: faster turns on the spot leave the tibia's range).
         engine.limits.max_speed_m_s = 0.25;
+        // Load sharing from the walker's sensed foot loads: gait-core's gain is per
+        // newton, so it is the robot's (2.0 kg, kp 150 servos). 0.0005 m/s/N brings
+        // every gait's measured duty factor within 0.05 of nominal
+        // (docs/performance/sim-rapier.md); off, the wave's hind feet stand unloaded.
+        engine.load_sharing_m_s_n = 0.0005;
         Self {
             sim: SimConfig::default(),
             engine,

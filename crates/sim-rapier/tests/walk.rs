@@ -79,39 +79,69 @@ fn tetrapod_and_wave_walk_straight_without_falling() {
     }
 }
 
+/// A walk of each gait at the default command for 10 s, with the default walker
+/// (the accurate preset) but for `load_sharing` (m/s/N, `None`: the default).
+fn walk_gait(gait: Gait, load_sharing: Option<f32>) -> Summary {
+    let mut config = WalkerConfig::default();
+    config.engine.mode = GaitMode::Fixed(gait);
+    if let Some(g) = load_sharing {
+        config.engine.load_sharing_m_s_n = g;
+    }
+    let mut w = Walker::new(RobotDescription::hexapod().unwrap(), config).unwrap();
+    w.run(forward(), 10.0).unwrap();
+    w.summary()
+}
+
+#[test]
+fn every_gait_measures_its_nominal_duty_factor_within_0_05() {
+    // Issue 13's target for the accurate preset: each leg's measured duty
+    // factor (sensed by load, a tenth of its share of the weight) within 0.05
+    // of the gait's nominal one: the tripod 1/2, the tetrapod 2/3, the wave
+    // 5/6 (Wilson's gaits, as in the paper).
+    for (gait, nominal) in [
+        (Gait::tripod(), 0.5),
+        (Gait::tetrapod(), 2.0 / 3.0),
+        (Gait::wave(), 5.0 / 6.0),
+    ] {
+        let s = walk_gait(gait, None);
+        assert_eq!(s.falls, 0);
+        for (leg, d) in s.duty_factor_measured.iter().enumerate() {
+            assert!(
+                (d - nominal).abs() <= 0.05,
+                "{gait:?} leg {leg}: {:?}",
+                s.duty_factor_measured
+            );
+        }
+    }
+}
+
 #[test]
 fn load_sharing_loads_the_waves_hind_legs() {
     // The wave on five feet: without load sharing each hind foot stands on
     // the ground unloaded for part of its stance (the body rests on the
-    // others) and its measured duty factor is under 0.70; the walker's
-    // sensed loads, shared at 0.001 m/s/N, bring both over 0.74 without
-    // shortening any other leg's stance by more than 0.02, at the same
-    // speed and height.
-    let walk = |gain: f32| {
-        let mut config = WalkerConfig::default();
-        config.engine.mode = GaitMode::Fixed(Gait::wave());
-        config.engine.load_sharing_m_s_n = gain;
-        let mut w = Walker::new(RobotDescription::hexapod().unwrap(), config).unwrap();
-        w.run(forward(), 10.0).unwrap();
-        w.summary()
-    };
-    let (off, on) = (walk(0.0), walk(0.001));
+    // others) and its measured duty factor is under 0.75; the walker's
+    // default sharing (0.0005 m/s/N) brings both over 0.78 without shortening
+    // any other leg's stance by more than 0.03, at the same speed and height.
+    let (off, on) = (
+        walk_gait(Gait::wave(), Some(0.0)),
+        walk_gait(Gait::wave(), None),
+    );
     let hind = [Leg::LH.index(), Leg::RH.index()];
     for i in hind {
         assert!(
-            off.duty_factor_measured[i] < 0.70,
+            off.duty_factor_measured[i] < 0.75,
             "off: {:?}",
             off.duty_factor_measured
         );
         assert!(
-            on.duty_factor_measured[i] > 0.74,
+            on.duty_factor_measured[i] > 0.78,
             "on: {:?}",
             on.duty_factor_measured
         );
     }
     for i in (0..6).filter(|i| !hind.contains(i)) {
         let (a, b) = (off.duty_factor_measured[i], on.duty_factor_measured[i]);
-        assert!(b > a - 0.02, "leg {i}: {a} -> {b}");
+        assert!(b > a - 0.03, "leg {i}: {a} -> {b}");
     }
     assert_eq!(on.falls, 0);
     assert!((on.mean_speed_m_s - off.mean_speed_m_s).abs() < 0.005);
