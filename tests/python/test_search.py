@@ -250,14 +250,14 @@ def local_ray():
 def test_search_draws_again_what_the_legs_cannot_reach():
     # Near the edge of reach about half of CMA-ES's draws are rejected by
     # gait-core; they are drawn again, so every candidate is walked.
-    edge = S.GaitParams(stance_width_m=0.17, stance_height_m=0.085)
+    edge = S.GaitParams(stance_width_m=0.169, stance_height_m=0.085)
     h = S.search(generations=1, population=8, seconds=0.5, start=edge, seed=1)
     rows = h["generations"][0]["candidates"]
     assert all(r["metrics"] is not None for r in rows)
     es = S.new_cma(__import__("cma"), edge, 0.2, 8, 1)
     first = [S._from_unit(x, edge) for x in es.ask()]
     rejected = sum(not S._feasible(c) for c in first)
-    assert rejected >= 4, rejected  # the test's start is at the edge (5 of 8 here)
+    assert rejected >= 4, rejected  # the test's start is at the edge (6 of 8 here)
     # The same draws, each rejected one drawn again: all 8 feasible.
     xs, cands, ok = S.ask_feasible(S.new_cma(__import__("cma"), edge, 0.2, 8, 1), 8, edge)
     assert len(xs) == len(cands) == 8 and all(ok)
@@ -266,6 +266,22 @@ def test_search_draws_again_what_the_legs_cannot_reach():
     assert sum(c != f for c, f in zip(cands, first)) == rejected
     # A mapping is a start too.
     assert S.search(generations=1, population=2, seconds=0.5, start=edge.to_dict(), seed=1)["default"] == h["default"]
+
+
+def test_validate_checks_the_walkers_engine_with_its_load_sharing_depth():
+    # A wide stance at the edge of reach that gait-core's own default engine
+    # accepts: the walker shares load up to 3 mm below the ground plane, which
+    # this stance's feet cannot reach, so validate() refuses it as evaluate()
+    # would (before, the search walked it and the Walker raised mid-search).
+    wide = S.GaitParams(stance_width_m=0.17, stance_height_m=0.085, lift_height_m=0.03)
+    hx.GaitEngine(wide.gait_object(), engine=wide.engine_options())
+    with pytest.raises(hx.KinematicsError, match="out of reach"):
+        wide.validate()
+    assert not S._feasible(wide)
+    with pytest.raises(hx.KinematicsError, match="out of reach"):
+        hx.Walker(wide.gait_object(), engine=wide.engine_options())
+    # Without the depth the walker takes it.
+    hx.Walker(wide.gait_object(), engine={**wide.engine_options(), "load_sharing_m_s_n": 0.0}).close()
 
 
 def test_search_leaves_numpy_global_random_state_alone():

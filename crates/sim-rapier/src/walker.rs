@@ -46,7 +46,10 @@ impl Default for WalkerConfig {
         // newton, so it is the robot's (2.0 kg, kp 150 servos). 0.0005 m/s/N brings
         // every gait's measured duty factor within 0.05 of nominal
         // (docs/performance/sim-rapier.md); off, the wave's hind feet stand unloaded.
+        // The feet then move under 1 mm below the ground plane: a 3 mm cap (gait-core's
+        // 10 mm default is checked against the legs' reach) keeps tall stances reachable.
         engine.load_sharing_m_s_n = 0.0005;
+        engine.load_sharing_max_m = 0.003;
         Self {
             sim: SimConfig::default(),
             engine,

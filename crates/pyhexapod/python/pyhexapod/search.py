@@ -27,7 +27,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ._pyhexapod import Gait, GaitEngine, HexapodError, SimError, Walker
+from ._pyhexapod import Gait, HexapodError, SimError, Walker
 
 __all__ = [
     "GAITS",
@@ -134,8 +134,10 @@ class GaitParams:
 
     def validate(self) -> "GaitParams":
         """Checks every parameter (NaN, :data:`RANGES`, the gait name) and
-        that gait-core accepts the combination (the feet can reach their
-        workspace). Raises HexapodError (a GaitError from gait-core) naming
+        that the walker accepts the combination (gait-core's workspace check
+        with the walker's engine configuration, load sharing's depth
+        included: the feet can reach their workspace). Raises HexapodError
+        (a GaitError from gait-core) naming
         the problem, TypeError for a value that is not a number (the
         package's rule for wrong types); returns self."""
         if not isinstance(self.gait, str) or self.gait not in GAITS:
@@ -150,7 +152,8 @@ class GaitParams:
                 raise HexapodError(f"{name} must be finite, got {v}")
             if not lo <= v <= hi:
                 raise HexapodError(f"{name} = {v} is outside [{lo}, {hi}]")
-        GaitEngine(self.gait_object(), engine=self.engine_options())
+        # The walker's engine, as evaluate() builds it (both presets share it).
+        Walker(self.gait_object(), engine=self.engine_options()).close()
         return self
 
     def gait_object(self) -> Gait:

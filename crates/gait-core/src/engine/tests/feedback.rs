@@ -407,6 +407,9 @@ fn a_leg_held_at_lift_off_swings_no_faster_than_min_swing() {
         }
     }
     assert!(held > 10, "LF was held {held} ticks");
+    // The catch-up happened in stance: LF is back in the pattern 4 s after.
+    let err = e.pattern_error_cycles();
+    assert!(err < 0.02, "pattern error {err} cycles");
     assert!(swings.len() >= 4, "{swings:?}");
     for s in &swings {
         assert!(
