@@ -96,8 +96,8 @@ fn walk_gait(gait: Gait, load_sharing: Option<f32>) -> Summary {
 fn every_gait_measures_its_nominal_duty_factor_within_0_05() {
     // Issue 13's target for the accurate preset: each leg's measured duty
     // factor (sensed by load, a tenth of its share of the weight) within 0.05
-    // of the gait's nominal one: the tripod 1/2, the tetrapod 2/3, the wave
-    // 5/6 (Wilson's gaits, as in the paper).
+    // of the gait's nominal one, 1 - k/6 with k legs swinging at once: the
+    // tripod 1/2, the tetrapod 2/3, the wave 5/6 (Wilson 1966).
     for (gait, nominal) in [
         (Gait::tripod(), 0.5),
         (Gait::tetrapod(), 2.0 / 3.0),
