@@ -74,6 +74,9 @@ HEADING_GAIN_PER_S, HEADING_MAX_ERROR_RAD, MAX_YAW_RATE_RAD_S = 1.5, 0.25, 0.6
 # down when its normal force, averaged over the control period, exceeds a tenth of its
 # share of the body weight, m g / 6.
 CONTACT_LOAD_FRACTION = 0.1
+# Load sharing from the same averaged forces, as the walker's presets (gait-core's
+# load_sharing_m_s_n and load_sharing_max_m in WalkerConfig::default).
+LOAD_SHARING_M_S_N, LOAD_SHARING_MAX_M = 0.0005, 0.003
 STAND_HEIGHT_M = 0.09
 SETTLE_S = 1.0
 DTS = [1 / 1000, 1 / 480, 1 / 240, 1 / 120, 1 / 60]
@@ -182,7 +185,9 @@ def mujoco_walk(dt, timeconst_s=CONTACT_TIMECONST_S, armature=ARMATURE_KG_M2, kv
     model = build_model(dt, effort, timeconst_s, armature, kv)
     data = mujoco.MjData(model)
     engine = hx.GaitEngine("tripod", geometry=geometry, stand_height_m=STAND_HEIGHT_M,
-                           max_speed_m_s=MAX_SPEED_M_S)
+                           max_speed_m_s=MAX_SPEED_M_S,
+                           engine={"load_sharing_m_s_n": LOAD_SHARING_M_S_N,
+                                   "load_sharing_max_m": LOAD_SHARING_MAX_M})
     qadr = np.array([model.jnt_qposadr[model.joint(n).id] for n in JOINTS])
     setpoint = engine.joint_angles_rad.ravel().copy()
     data.qpos[2] = 0.2
@@ -224,7 +229,7 @@ def mujoco_walk(dt, timeconst_s=CONTACT_TIMECONST_S, armature=ARMATURE_KG_M2, kv
         err = max(-HEADING_MAX_ERROR_RAD, min(HEADING_MAX_ERROR_RAD, wrap(heading_ref - yaw)))
         heading_ref = yaw + err
         yaw_rate = max(-MAX_YAW_RATE_RAD_S, min(MAX_YAW_RATE_RAD_S, COMMAND[2] + HEADING_GAIN_PER_S * err))
-        engine.tick(control_dt, [COMMAND[0], COMMAND[1], yaw_rate], contacts)
+        engine.tick(control_dt, [COMMAND[0], COMMAND[1], yaw_rate], contacts, force)
         target = engine.joint_angles_rad.ravel()
         force[:] = 0.0
         for _ in range(spc):
