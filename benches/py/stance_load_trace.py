@@ -1,5 +1,5 @@
 """Where in its stance each foot stands on the ground unloaded (the trace of
-docs/performance/sim-rapier.md, "Load sharing, and what is left").
+docs/performance/sim-rapier.md, "Load sharing").
 
 Walks a gait commanded 0.15 m/s for 10 s and, from 2 s on, over every whole
 stance of each leg (gait-core's stance flag), prints:
