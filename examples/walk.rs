@@ -4,6 +4,7 @@
 //! cargo run --release --example walk -- --gait tripod --seconds 10 --json
 //! cargo run --release --example walk -- --gait wave --yaw-rate 0.3 --mcap /tmp/walk.mcap
 //! cargo run --release --example walk -- --fast --json     # WalkerConfig::fast(): dt 1/60
+//! cargo run --release --example walk -- --balanced --json # dt 1/60 in two substeps
 //! cargo run --release --example walk -- --disable-leg RM --json  # on five legs
 //! cargo run --release --example walk -- --gait wave --load-sharing 0 --json
 //! cargo run --release --example walk -- --topology impulse --armature-kg-m2 0 --solver-iterations 16
@@ -49,6 +50,10 @@ struct Args {
     /// Start from `WalkerConfig::fast()` (dt 1/60, one solver iteration) instead of the default.
     #[arg(long)]
     fast: bool,
+    /// Start from `WalkerConfig::balanced()` (dt 1/60 in two solver iterations: every
+    /// gait's duty factor within 0.05 of nominal at about 100x real time).
+    #[arg(long, conflicts_with = "fast")]
+    balanced: bool,
     /// Physics time step, seconds (default: the configuration's). This and
     /// `--solver-iterations` retime the configuration with `SimConfig::with_dt`: the servo
     /// damping keeps its effective value, a substep above 1/480 s gets 8 velocity passes,
@@ -61,6 +66,10 @@ struct Args {
     /// Solver iterations per physics step, 1 to 64 (default: the configuration's).
     #[arg(long)]
     solver_iterations: Option<usize>,
+    /// Velocity passes per solver iteration, 1 to 64 (default: the configuration's,
+    /// after `--dt` and `--solver-iterations` have set it)
+    #[arg(long)]
+    velocity_iterations: Option<usize>,
     /// Joint armature of the 18 servos, kg·m² (default: the configuration's,
     /// `sim_rapier::SERVO_ARMATURE_KG_M2`; 0 turns it off).
     #[arg(long)]
@@ -146,11 +155,16 @@ fn walker_from(args: &Args, kind: GaitKind) -> Result<Walker, BoxError> {
     };
     let mut config = if args.fast {
         WalkerConfig::fast()
+    } else if args.balanced {
+        WalkerConfig::balanced()
     } else {
         WalkerConfig::default()
     };
     config.engine.mode = GaitMode::Fixed(kind.gait());
     config.sim = config.sim.retimed(args.dt, args.solver_iterations)?;
+    if let Some(v) = args.velocity_iterations {
+        config.sim.velocity_iterations = v;
+    }
     if let Some(a) = args.armature_kg_m2 {
         config.sim.servo.armature_kg_m2 = a;
     }

@@ -35,9 +35,10 @@ def main():
     ap.add_argument("--gait", default="wave")
     ap.add_argument("--load-sharing", type=float, default=None,
                     help="m/s per N (default: the walker's preset)")
+    ap.add_argument("--preset", default="accurate", choices=["accurate", "balanced", "fast"])
     args = ap.parse_args()
     engine = {} if args.load_sharing is None else {"load_sharing_m_s_n": args.load_sharing}
-    w = hx.Walker(args.gait, engine=engine)
+    w = hx.Walker(args.gait, preset=args.preset, engine=engine)
     dt = w.control_dt_s
     rows = []
     for _ in range(int(round(10.0 / dt))):

@@ -96,7 +96,7 @@ def test_walk_env_accurate_preset_reproduces_the_old_timing():
 
 
 def test_walk_env_unknown_preset_is_an_error():
-    with pytest.raises(pyhexapod.SimError, match=r'unknown preset "mujoco" \(accurate, fast\)'):
+    with pytest.raises(pyhexapod.SimError, match=r'unknown preset "mujoco" \(accurate, balanced, fast\)'):
         gym.make("pyhexapod/HexapodWalk-v0", preset="mujoco")
     with pytest.raises(pyhexapod.SimError, match="unknown preset"):
         HexapodWalkVecEnv(num_envs=2, preset="mujoco")

@@ -84,3 +84,20 @@ def test_sensed_contacts_are_what_the_duty_factor_counts():
     frac = down / n
     # Tripod: each foot down about half the time (measured 0.51-0.55).
     assert np.all((frac > 0.4) & (frac < 0.65)), frac
+
+
+def test_foot_loads_carry_the_body_and_decide_the_sensed_contacts():
+    # The load cells' reading: the six mean normal forces over a control period carry
+    # the body's weight (mean over a walk, within 5 %: the feet also push it along), and a
+    # foot is sensed down above a tenth of its share of the weight (m g / 6).
+    w = hx.Walker("tripod")
+    weight_n = w.total_mass_kg * 9.81
+    threshold_n = 0.1 * weight_n / 6.0
+    totals = []
+    for _ in range(int(round(3.0 / w.control_dt_s))):
+        w.tick([0.15, 0.0, 0.0])
+        loads = w.foot_loads_n
+        assert loads.shape == (6,) and np.all(loads >= 0.0)
+        assert np.array_equal(w.sensed_contacts, loads > threshold_n)
+        totals.append(loads.sum())
+    assert abs(np.mean(totals[60:]) / weight_n - 1.0) < 0.05, np.mean(totals[60:])

@@ -108,6 +108,21 @@ def test_accurate_preset_is_the_default_and_the_old_timing():
     assert not np.array_equal(fast.observation(), default.observation())
 
 
+def test_balanced_preset_is_the_fast_one_in_two_substeps():
+    # The fast preset retimed to two solver iterations is the balanced one, bit for bit;
+    # its wave keeps every leg's measured duty factor within 0.05 of 5/6 (issue 13;
+    # the fast preset's worst leg is 0.084 off; sim-rapier's walk tests check the rest).
+    balanced = hx.Walker("wave", preset="balanced")
+    retimed = hx.Walker("wave", preset="fast", solver_iterations=2)
+    assert balanced.control_dt_s == pytest.approx(1.0 / 60.0)
+    n = int(round(10.0 / balanced.control_dt_s))
+    for w in (balanced, retimed):
+        w.run(np.tile([0.15, 0.0, 0.0], (n, 1)), record=False)
+    assert np.array_equal(balanced.observation(), retimed.observation())
+    duty = np.asarray(balanced.summary()["duty_factor_measured"])
+    assert np.abs(duty - 5.0 / 6.0).max() <= 0.05, duty
+
+
 def test_timing_arguments_retime_the_preset():
     # physics_steps_per_control replaces the preset's; dt_s keeps its solver iterations.
     assert hx.Walker(preset="fast", physics_steps_per_control=2).control_dt_s == pytest.approx(2.0 / 60.0)
@@ -122,7 +137,7 @@ def test_timing_arguments_retime_the_preset():
 
 @pytest.mark.parametrize("make", [lambda p: hx.Walker(preset=p), lambda p: hx.VecWalker(2, preset=p)])
 def test_unknown_preset_is_named_with_the_choices(make):
-    with pytest.raises(hx.SimError, match=r'unknown preset "Fast" \(accurate, fast\)'):
+    with pytest.raises(hx.SimError, match=r'unknown preset "Fast" \(accurate, balanced, fast\)'):
         make("Fast")
 
 

@@ -29,14 +29,17 @@ impl Recipe {
 }
 
 /// The configuration presets a walker starts from, by name (Walker's and VecWalker's `preset`).
-pub(crate) const PRESETS: &str = "accurate, fast";
+pub(crate) const PRESETS: &str = "accurate, balanced, fast";
 
 /// The walker configuration of a preset: "accurate" ([`WalkerConfig::default`]: dt 1/240 s,
-/// 2 solver iterations, control every 2 steps, 120 Hz) or "fast" ([`WalkerConfig::fast`]:
-/// dt 1/60 s, 1 iteration with 8 velocity passes, control every step, 60 Hz).
+/// 2 solver iterations, control every 2 steps, 120 Hz), "balanced"
+/// ([`WalkerConfig::balanced`]: dt 1/60 s in 2 iterations, control every step, 60 Hz) or
+/// "fast" ([`WalkerConfig::fast`]: dt 1/60 s, 1 iteration with 8 velocity passes, control
+/// every step, 60 Hz).
 pub(crate) fn preset_config(name: &str) -> PyResult<WalkerConfig> {
     match name {
         "accurate" => Ok(WalkerConfig::default()),
+        "balanced" => Ok(WalkerConfig::balanced()),
         "fast" => Ok(WalkerConfig::fast()),
         _ => Err(errors::SimError::new_err(format!(
             "unknown preset {name:?} ({PRESETS})"
@@ -144,8 +147,9 @@ pub struct PyWalker {
 impl PyWalker {
     /// Loads the robot (the project's URDF, or `urdf` text, or `urdf_path`) standing on flat ground.
     /// gait: a Gait, a name, or "speed". preset: "accurate" (dt 1/240 s, 2 solver iterations,
-    /// control every 2 physics steps: 120 Hz) or "fast" (dt 1/60 s, 1 iteration with 8 velocity
-    /// passes, control every step: 60 Hz, the throughput preset). A given dt_s or
+    /// control every 2 physics steps: 120 Hz), "fast" (dt 1/60 s, 1 iteration with 8 velocity
+    /// passes, control every step: 60 Hz, the throughput preset) or "balanced" (the fast
+    /// preset in 2 iterations: every gait's duty factor within 0.05 of nominal). A given dt_s or
     /// solver_iterations retimes the preset with the servo damping compensated for the substep
     /// dt_s / solver_iterations (SimConfig::with_dt); physics_steps_per_control replaces the
     /// preset's; None keeps the preset's value. engine: walk parameters by name, as
@@ -452,6 +456,12 @@ impl PyWalker {
     #[getter]
     fn sensed_contacts<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<bool>> {
         out(py, &[6], self.inner.sensed_contacts().to_vec())
+    }
+    /// Each foot's normal force averaged over the last control period (N), shape (6,):
+    /// the load cells' reading that `sensed_contacts` thresholds.
+    #[getter]
+    fn foot_loads_n<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        out_f32(py, &[6], self.inner.foot_loads_n().to_vec())
     }
     /// Physical foot contacts in the last physics step (normal force over 1 N), shape (6,).
     #[getter]

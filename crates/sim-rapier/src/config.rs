@@ -224,6 +224,24 @@ impl SimConfig {
         }
     }
 
+    /// The fast preset with its 1/60 s step split into two substeps (rapier's solver
+    /// iterations; two multibody mass matrices per step instead of one), the same 8
+    /// velocity passes and the same effective servo damping, 2.5625 N·m·s/rad (damping
+    /// 0.0625 + 150 × (1/60 - 1/120) = 1.3125): [`SimConfig::fast`] retimed to
+    /// `(1/60, 2)` by [`SimConfig::with_dt`]. See [`crate::WalkerConfig::balanced`] for
+    /// what the second substep buys.
+    pub fn balanced() -> Self {
+        let fast = Self::fast();
+        Self {
+            solver_iterations: 2,
+            servo: ServoParams {
+                damping_nms_per_rad: fast.compensated_damping(fast.dt_s / 2.0),
+                ..fast.servo
+            },
+            ..fast
+        }
+    }
+
     /// The physics substep, s: `dt_s / solver_iterations` (rapier's implicit motors and
     /// contacts are integrated per substep).
     pub fn substep_s(&self) -> f32 {
@@ -468,6 +486,41 @@ mod tests {
         // retimed to its own step is itself.
         assert!(default.with_dt(1.0 / 60.0, 1).is_err());
         assert_eq!(fast.with_dt(1.0 / 60.0, 1).unwrap(), fast);
+    }
+
+    #[test]
+    fn balanced_preset_is_the_fast_one_in_two_substeps() {
+        // dt 1/60, two iterations, 8 passes, damping 0.0625 + 150 * (1/60 - 1/120) =
+        // 1.3125 N·m·s/rad: the fast preset's effective 2.5625 at a 1/120 s substep.
+        let balanced = SimConfig::balanced();
+        let fast = SimConfig::fast();
+        let expected = SimConfig {
+            solver_iterations: 2,
+            servo: ServoParams {
+                damping_nms_per_rad: 1.3125,
+                ..fast.servo
+            },
+            ..fast
+        };
+        assert_eq!(balanced.dt_s, 1.0 / 60.0);
+        assert_eq!(balanced.velocity_iterations, 8);
+        assert_eq!(balanced.substep_s(), 1.0 / 120.0);
+        assert!((balanced.servo.damping_nms_per_rad - 1.3125).abs() < 1e-6);
+        assert_eq!(
+            SimConfig {
+                servo: ServoParams {
+                    damping_nms_per_rad: 1.3125,
+                    ..balanced.servo
+                },
+                ..balanced
+            },
+            expected
+        );
+        let retimed = fast.with_dt(1.0 / 60.0, 2).unwrap();
+        assert!(
+            (retimed.servo.damping_nms_per_rad - balanced.servo.damping_nms_per_rad).abs() < 1e-6
+        );
+        balanced.validate().unwrap();
     }
 
     #[test]

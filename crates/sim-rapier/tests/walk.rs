@@ -79,39 +79,85 @@ fn tetrapod_and_wave_walk_straight_without_falling() {
     }
 }
 
+/// A walker from `config` walking `gait` alone.
+fn walker_of(mut config: WalkerConfig, gait: Gait) -> Walker {
+    config.engine.mode = GaitMode::Fixed(gait);
+    Walker::new(RobotDescription::hexapod().unwrap(), config).unwrap()
+}
+
 /// A walk of each gait at the default command for 10 s, with the default walker
 /// (the accurate preset) but for `load_sharing` (m/s/N, `None`: the default).
 fn walk_gait(gait: Gait, load_sharing: Option<f32>) -> Summary {
     let mut config = WalkerConfig::default();
-    config.engine.mode = GaitMode::Fixed(gait);
     if let Some(g) = load_sharing {
         config.engine.load_sharing_m_s_n = g;
     }
-    let mut w = Walker::new(RobotDescription::hexapod().unwrap(), config).unwrap();
+    let mut w = walker_of(config, gait);
     w.run(forward(), 10.0).unwrap();
     w.summary()
 }
 
-#[test]
-fn every_gait_measures_its_nominal_duty_factor_within_0_05() {
-    // Issue 13's target for the accurate preset: each leg's measured duty
-    // factor (sensed by load, a tenth of its share of the weight) within 0.05
-    // of the gait's nominal one, 1 - k/6 with k legs swinging at once: the
-    // tripod 1/2, the tetrapod 2/3, the wave 5/6 (Wilson 1966).
-    for (gait, nominal) in [
+/// The three gaits with their nominal duty factors, 1 - k/6 with k legs
+/// swinging at once: the tripod 1/2, the tetrapod 2/3, the wave 5/6 (Wilson 1966).
+fn gaits_with_nominal_duty() -> [(Gait, f64); 3] {
+    [
         (Gait::tripod(), 0.5),
         (Gait::tetrapod(), 2.0 / 3.0),
         (Gait::wave(), 5.0 / 6.0),
-    ] {
+    ]
+}
+
+/// Issue 13's duty factor target: each leg's measured duty factor (sensed by
+/// load, a tenth of its share of the weight) within 0.05 of `nominal`.
+fn assert_duty_within_0_05(gait: Gait, nominal: f64, s: &Summary) {
+    for (leg, d) in s.duty_factor_measured.iter().enumerate() {
+        assert!(
+            (d - nominal).abs() <= 0.05,
+            "{gait:?} leg {leg}: {:?}",
+            s.duty_factor_measured
+        );
+    }
+}
+
+#[test]
+fn every_gait_measures_its_nominal_duty_factor_within_0_05() {
+    // Issue 13's target for the accurate preset.
+    for (gait, nominal) in gaits_with_nominal_duty() {
         let s = walk_gait(gait, None);
         assert_eq!(s.falls, 0);
-        for (leg, d) in s.duty_factor_measured.iter().enumerate() {
-            assert!(
-                (d - nominal).abs() <= 0.05,
-                "{gait:?} leg {leg}: {:?}",
-                s.duty_factor_measured
-            );
+        assert_duty_within_0_05(gait, nominal, &s);
+    }
+}
+
+#[test]
+fn balanced_preset_passes_the_defaults_walking_checks() {
+    // dt 1/60 s in two substeps, control at 60 Hz: the tripod's checks, every
+    // gait's duty factor within 0.05 (worst leg measured: tripod 0.036, tetrapod
+    // 0.021, wave 0.030; the fast preset's wave 0.084), no fall and no drift.
+    for (gait, nominal) in gaits_with_nominal_duty() {
+        let mut w = walker_of(WalkerConfig::balanced(), gait);
+        w.run(forward(), 10.0).unwrap();
+        let s = w.summary();
+        assert_eq!(s.physics_steps, 600);
+        assert_eq!(s.falls, 0);
+        assert!(
+            s.heading_change_deg.abs() < 5.0,
+            "{gait:?} drifted {} deg",
+            s.heading_change_deg
+        );
+        assert_duty_within_0_05(gait, nominal, &s);
+        if gait == Gait::tripod() {
+            assert_tripod_checks(&s);
         }
+    }
+    // Yaw rates on the spot and while walking met within 20 %, as the default's.
+    for (vx, yaw_rate) in [(0.0f32, 0.5f32), (0.0, -0.5), (0.1, 0.3)] {
+        let command = BodyCommand::new(vx, 0.0, yaw_rate).unwrap();
+        let w = walker_of(WalkerConfig::balanced(), Gait::tripod());
+        let (measured, w) = measured_yaw_rate_with(w, command, 4.0);
+        let rel = (measured - yaw_rate as f64).abs() / (yaw_rate as f64).abs();
+        assert!(rel < 0.2, "yaw rate {measured} vs {yaw_rate}");
+        assert_eq!(w.summary().falls, 0);
     }
 }
 

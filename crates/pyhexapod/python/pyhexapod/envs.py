@@ -41,7 +41,7 @@ MAX_YAW_RATE_RAD_S = 0.5
 #: Heading controller gain (1/s) of ``command="heading"``.
 HEADING_GAIN = 2.0
 #: Simulated time of one env step when ``ticks_per_step`` is None (s): one control tick
-#: of the fast preset, two of the accurate one.
+#: of the fast or balanced preset, two of the accurate one.
 STEP_S = 1.0 / 60.0
 #: Up to this many envs the vector env computes its rewards row by row in Python floats:
 #: the two dozen numpy calls of the batched reward cost more (about 10 µs) for a few rows.
@@ -171,10 +171,12 @@ class HexapodWalkEnv(gym.Env):
     (6), phase cos/sin (12); see :meth:`pyhexapod.Walker.observation`) and the
     target (vx, vy, yaw rate).
 
-    ``preset``: the walker's physics, ``"fast"`` (dt 1/60 s, control at 60 Hz) or
-    ``"accurate"`` (dt 1/240 s, control at 120 Hz); see :class:`pyhexapod.Walker`.
+    ``preset``: the walker's physics, ``"fast"`` (dt 1/60 s, control at 60 Hz),
+    ``"balanced"`` (the same in two substeps: every gait's duty factor within 0.05
+    of nominal, about 0.6 of the fast preset's throughput) or ``"accurate"`` (dt
+    1/240 s, control at 120 Hz); see :class:`pyhexapod.Walker`.
     One env step is ``ticks_per_step`` control ticks; None (the default) is one
-    1/60 s step (``STEP_S``: one fast tick, two accurate ones). ``step_dt_s`` is
+    1/60 s step (``STEP_S``: one fast or balanced tick, two accurate ones). ``step_dt_s`` is
     the simulated time of a step.
     """
 

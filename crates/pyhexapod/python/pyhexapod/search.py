@@ -247,8 +247,8 @@ def _check_noise(noise: Any) -> None:
 
 
 def _check_preset(preset: Any) -> None:
-    if preset not in ("accurate", "fast"):
-        raise HexapodError(f"unknown preset {preset!r} (accurate, fast)")
+    if preset not in ("accurate", "balanced", "fast"):
+        raise HexapodError(f"unknown preset {preset!r} (accurate, balanced, fast)")
 
 
 def _check_obstacles(obstacles_m: Any) -> None:
