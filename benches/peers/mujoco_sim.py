@@ -25,6 +25,12 @@ mean body height over nominal and whether it fell; then (1) the per-step ratio a
 1/240 and (2) the real-time factor of each engine at the largest dt whose walk is stable
 (no fall, finite state) with a speed within 5 % of the same engine's dt 1/1000 run, and
 their ratio. CPU time, not wall time, so that other load on the machine matters less.
+
+Then the walker's three presets as they ship (accurate, balanced, fast: `walk`,
+`walk --balanced`, `walk --fast`) walk each gait, interleaved with MuJoCo at its largest
+stable dt walking the same gait: each one's real-time factor, its worst leg's distance
+from the gait's nominal duty factor (MuJoCo's counted over every tick after the first
+second, ours over whole stride cycles) and its speed.
 """
 
 import argparse
@@ -180,11 +186,11 @@ def wrap(a):
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
-def mujoco_walk(dt, timeconst_s=CONTACT_TIMECONST_S, armature=ARMATURE_KG_M2, kv=KV):
+def mujoco_walk(dt, timeconst_s=CONTACT_TIMECONST_S, armature=ARMATURE_KG_M2, kv=KV, gait="tripod"):
     geometry, effort, velocity = urdf_legs()
     model = build_model(dt, effort, timeconst_s, armature, kv)
     data = mujoco.MjData(model)
-    engine = hx.GaitEngine("tripod", geometry=geometry, stand_height_m=STAND_HEIGHT_M,
+    engine = hx.GaitEngine(gait, geometry=geometry, stand_height_m=STAND_HEIGHT_M,
                            max_speed_m_s=MAX_SPEED_M_S,
                            engine={"load_sharing_m_s_n": LOAD_SHARING_M_S_N,
                                    "load_sharing_max_m": LOAD_SHARING_MAX_M})
@@ -308,6 +314,55 @@ def report(rapier, mj):
         print(f"no stable dt found: rapier {ra}, MuJoCo {rb}")
 
 
+# ---------------------------------------------------------------- the walker's presets
+
+# The gaits with their nominal duty factors, 1 - k/6 (Wilson 1966).
+NOMINAL_DUTY = {"tripod": 0.5, "tetrapod": 2.0 / 3.0, "wave": 5.0 / 6.0}
+# The walker's presets as the walk example selects them (WalkerConfig::default, ::balanced
+# and ::fast), each as it ships: armature, damping, passes and control rate its own.
+PRESETS = [("accurate", []), ("balanced", ["--balanced"]), ("fast", ["--fast"])]
+
+
+def preset_walk(walk_bin, flags, gait):
+    s = json.loads(subprocess.run(
+        [walk_bin, "--gait", gait, "--seconds", str(SECONDS), "--json", "--vx", str(COMMAND[0])] + flags,
+        check=True, capture_output=True, text=True,
+    ).stdout)
+    return {"rtf": s["duration_s"] / s["cpu_seconds"], "speed_m_s": s["mean_speed_m_s"],
+            "off": max(abs(d - NOMINAL_DUTY[gait]) for d in s["duty_factor_measured"]),
+            "fell": s["falls"] > 0}
+
+
+def presets_report(walk_bin, rounds, mj_dt, timeconst_s, armature):
+    """Each preset walks each gait, beside MuJoCo at its largest stable dt walking the same
+    gait, interleaved `rounds` times; the fastest round's real-time factor is kept (the
+    walks are deterministic: every round's metrics are the same)."""
+    ours = {(p, g): [] for p, _ in PRESETS for g in NOMINAL_DUTY}
+    mj = {g: [] for g in NOMINAL_DUTY}
+    for _ in range(rounds):
+        for g in NOMINAL_DUTY:
+            for name, flags in PRESETS:
+                ours[(name, g)].append(preset_walk(walk_bin, flags, g))
+            mj[g].append(mujoco_walk(mj_dt, timeconst_s, armature, KV_FAST if mj_dt == FAST_DT else KV, g))
+    print(f"\nthe walker's presets and MuJoCo at dt 1/{round(1 / mj_dt)}, each gait 10 s at 0.15 m/s, best of "
+          f"{rounds} interleaved rounds: real time on one core / worst leg's |duty - nominal| / speed m/s")
+    print(f"{'':>22} | " + " | ".join(f"{g:^26}" for g in NOMINAL_DUTY))
+    for name, _ in PRESETS:
+        cells = []
+        for g in NOMINAL_DUTY:
+            r = max(ours[(name, g)], key=lambda x: x["rtf"])
+            cells.append(f"{r['rtf']:5.0f}x {r['off']:.3f} {r['speed_m_s']:.3f}{' FELL' if r['fell'] else '':>5}")
+        print(f"{'rapier ' + name:>22} | " + " | ".join(f"{c:^26}" for c in cells))
+    for key, label in [("rtf", "physics only"), ("rtf_total", "with controller")]:
+        cells = []
+        for g in NOMINAL_DUTY:
+            r = max(mj[g], key=lambda x: x[key])
+            off = max(abs(d - NOMINAL_DUTY[g]) for d in r["duty"])
+            cells.append(f"{r[key]:5.0f}x {off:.3f} {r['speed_m_s']:.3f}{' FELL' if r['fell'] else '':>5}")
+        print(f"{'MuJoCo ' + label:>22} | " + " | ".join(f"{c:^26}" for c in cells))
+    return {"ours": {f"{p}/{g}": v for (p, g), v in ours.items()}, "mujoco": mj}
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--walk-bin", required=True)
@@ -317,8 +372,11 @@ def main():
                          "dt, or MuJoCo raises it there)")
     ap.add_argument("--armature-kg-m2", type=float, default=ARMATURE_KG_M2,
                     help="joint armature of the 18 servos on both sides (0 turns it off)")
+    ap.add_argument("--presets-rounds", type=int, default=3,
+                    help="rounds of the presets table (0 leaves it out)")
     args = ap.parse_args()
     walk_bin = str(pathlib.Path(args.walk_bin).resolve())
+    json_path = pathlib.Path(args.json).resolve() if args.json else None
     print(f"load average {os.getloadavg()[0]:.2f} (machine with {os.cpu_count()} cores), "
           f"MuJoCo {mujoco.__version__}, contact reference time {args.timeconst_s:g} s, "
           f"armature {args.armature_kg_m2:g} kg m2, servo kv {KV:g} ({KV_FAST:g} at dt 1/60)")
@@ -330,9 +388,14 @@ def main():
         for dt in DTS:
             rapier.append(ours(walk_bin, dt, args.armature_kg_m2))
             mj.append(mujoco_walk(dt, args.timeconst_s, args.armature_kg_m2, KV_FAST if dt == FAST_DT else KV))
-    report(rapier, mj)
-    if args.json:
-        pathlib.Path(args.json).write_text(json.dumps({"rapier": rapier, "mujoco": mj}, indent=1))
+        report(rapier, mj)
+        presets = None
+        if args.presets_rounds > 0:
+            mj_best = best(mj)
+            presets = presets_report(walk_bin, args.presets_rounds, mj_best["dt"] if mj_best else 1 / 240,
+                                     args.timeconst_s, args.armature_kg_m2)
+    if json_path:
+        json_path.write_text(json.dumps({"rapier": rapier, "mujoco": mj, "presets": presets}, indent=1))
 
 
 if __name__ == "__main__":
