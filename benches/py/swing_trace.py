@@ -13,11 +13,16 @@ Walks a gait commanded 0.15 m/s for 10 s and, from 2 s on, prints per leg
   and the ticks after it (the setpoint follows gait-core's IK, rate-limited
   to the URDF's 5.9 rad/s);
 - how many control ticks after gait-core's touch-down the foot is first
-  sensed down.
+  sensed down;
+- as shares of the run's ticks, the commanded stance before that first
+  sensed load (the late touch-down) and after it while sensed up (dropouts:
+  a stance foot reading under the threshold, 0 N in practice), with the
+  heaviest landing (the first sensed load of a stance).
 
 The physics is deterministic: the same figures on any machine.
 
     .venv/bin/python benches/py/swing_trace.py --gait wave
+    .venv/bin/python benches/py/swing_trace.py --gait wave --preset fast [--solver-iterations 2]
 """
 
 import argparse
@@ -36,17 +41,19 @@ def main():
     ap.add_argument("--load-sharing", type=float, default=None,
                     help="m/s per N (default: the walker's preset)")
     ap.add_argument("--preset", default="accurate", choices=["accurate", "balanced", "fast"])
+    ap.add_argument("--solver-iterations", type=int, default=None,
+                    help="retime the preset to this many substeps per step")
     args = ap.parse_args()
     engine = {} if args.load_sharing is None else {"load_sharing_m_s_n": args.load_sharing}
-    w = hx.Walker(args.gait, preset=args.preset, engine=engine)
+    w = hx.Walker(args.gait, preset=args.preset, engine=engine, solver_iterations=args.solver_iterations)
     dt = w.control_dt_s
     rows = []
     for _ in range(int(round(10.0 / dt))):
         w.tick([0.15, 0.0, 0.0])
         rows.append((np.asarray(w.stance, dtype=bool), np.asarray(w.sensed_contacts, dtype=bool),
                      np.asarray(w.phase), np.asarray(w.joint_angles_rad).reshape(6, 3),
-                     np.asarray(w.joint_targets_rad).reshape(6, 3)))
-    stance, sensed, phase, q, target = (np.array(x) for x in zip(*rows))
+                     np.asarray(w.joint_targets_rad).reshape(6, 3), np.asarray(w.foot_loads_n)))
+    stance, sensed, phase, q, target, loads = (np.array(x) for x in zip(*rows))
     start = int(round(2.0 / dt))
     rate = (np.diff(phase, axis=0) % 1.0) / dt
     print(f"{args.gait}: frequency {w.frequency_hz:.3f} Hz, planned swing {MIN_SWING_S / dt:.1f} ticks")
@@ -64,9 +71,27 @@ def main():
             down = next((t for t in range(t1, len(s)) if sensed[t, i]), None)
             if down is not None:
                 late.append(down - t1)
+        # Each whole stance from 2 s on: ticks before its first sensed load, ticks
+        # sensed up after it, and that first load.
+        unsensed_late, dropouts, landing = 0, 0, []
+        for t1 in [t for t in range(start, len(s)) if s[t] and not s[t - 1]]:
+            t2 = next((t for t in range(t1, len(s)) if not s[t]), None)
+            if t2 is None:
+                continue
+            first = next((t for t in range(t1, t2) if sensed[t, i]), None)
+            if first is None:
+                unsensed_late += t2 - t1
+                continue
+            last = max(t for t in range(t1, t2) if sensed[t, i])
+            unsensed_late += first - t1
+            dropouts += int((~sensed[first:last + 1, i]).sum())
+            landing.append(loads[first, i])
+        n = len(s) - start
         print(f"  {leg}: swing {np.median(swings):.0f} ticks, commanded stance {s[start:].mean():.3f}, "
               f"peak swing rate {np.median(peak):.2f} Hz, femur lag {np.median(lag):.3f} rad, "
-              f"sensed down {np.median(late):.0f} ticks after touch-down")
+              f"sensed down {np.median(late):.0f} ticks after touch-down; late touch-down "
+              f"{unsensed_late / n:.3f}, dropouts {dropouts / n:.3f} of the ticks, landing up to "
+              f"{max(landing):.1f} N")
 
 
 if __name__ == "__main__":
