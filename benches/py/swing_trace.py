@@ -14,6 +14,9 @@ Walks a gait commanded 0.15 m/s for 10 s and, from 2 s on, prints per leg
   to the URDF's 5.9 rad/s);
 - how many control ticks after gait-core's touch-down the foot is first
   sensed down;
+- the foot's highest point above its lift-off height (gait-core plans
+  `lift_height_m`, 38 mm, at half the swing) and when, as a fraction of the
+  swing (past 1: after gait-core's touch-down);
 - as shares of the run's ticks, the commanded stance before that first
   sensed load (the late touch-down) and after it while sensed up (dropouts:
   a stance foot reading under the threshold, 0 N in practice), with the
@@ -52,20 +55,26 @@ def main():
         w.tick([0.15, 0.0, 0.0])
         rows.append((np.asarray(w.stance, dtype=bool), np.asarray(w.sensed_contacts, dtype=bool),
                      np.asarray(w.phase), np.asarray(w.joint_angles_rad).reshape(6, 3),
-                     np.asarray(w.joint_targets_rad).reshape(6, 3), np.asarray(w.foot_loads_n)))
-    stance, sensed, phase, q, target, loads = (np.array(x) for x in zip(*rows))
+                     np.asarray(w.joint_targets_rad).reshape(6, 3), np.asarray(w.foot_loads_n),
+                     np.asarray(w.foot_positions_m)[:, 2]))
+    stance, sensed, phase, q, target, loads, foot_z = (np.array(x) for x in zip(*rows))
     start = int(round(2.0 / dt))
     rate = (np.diff(phase, axis=0) % 1.0) / dt
     print(f"{args.gait}: frequency {w.frequency_hz:.3f} Hz, planned swing {MIN_SWING_S / dt:.1f} ticks")
     for i, leg in enumerate(LEGS):
         s = stance[:, i]
         lifts = [t for t in range(start, len(s)) if s[t - 1] and not s[t]]
-        swings, late, peak, lag = [], [], [], []
+        swings, late, peak, lag, lift, at = [], [], [], [], [], []
         for t0 in lifts:
             t1 = next((t for t in range(t0, len(s)) if s[t]), None)
             if t1 is None:
                 continue
             swings.append(t1 - t0)
+            # The foot's highest point over the swing and the ticks after it, against
+            # where it stood at lift-off.
+            top = t0 - 1 + int(np.argmax(foot_z[t0 - 1:t1 + 8, i]))
+            lift.append(foot_z[top, i] - foot_z[t0 - 1, i])
+            at.append((top - (t0 - 1)) / (t1 - t0))
             peak.append(rate[t0:t1 - 1, i].max())
             lag.append(np.abs(q[t0:t1 + 8, i, 1] - target[t0:t1 + 8, i, 1]).max())
             down = next((t for t in range(t1, len(s)) if sensed[t, i]), None)
@@ -91,7 +100,8 @@ def main():
               f"peak swing rate {np.median(peak):.2f} Hz, femur lag {np.median(lag):.3f} rad, "
               f"sensed down {np.median(late):.0f} ticks after touch-down; late touch-down "
               f"{unsensed_late / n:.3f}, dropouts {dropouts / n:.3f} of the ticks, landing up to "
-              f"{max(landing):.1f} N")
+              f"{max(landing):.1f} N; foot peak {1000 * np.median(lift):.0f} mm up at {np.median(at):.2f} "
+              f"of the swing")
 
 
 if __name__ == "__main__":
