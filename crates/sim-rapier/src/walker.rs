@@ -79,13 +79,13 @@ impl WalkerConfig {
     }
 
     /// The fast preset's 1/60 s step and 60 Hz control with the step split into two
-    /// substeps ([`SimConfig::balanced`]): about 1.7 times the fast preset's cost per step,
-    /// under a third of the default's per simulated second (98-104x real time on one core
-    /// of the 2-core benchmark VM at its usual speed). What the second substep buys: the fast preset's
-    /// wave has legs measuring a duty factor up to 0.084 under nominal (a foot landing
-    /// hard in one 1/60 s substep kicks its neighbours off the ground for a tick); this
-    /// preset keeps every gait's within 0.05, as the default does, and passes the
-    /// default's walking checks (`docs/performance/sim-rapier.md`).
+    /// substeps ([`SimConfig::balanced`]): about 1.7 times the fast preset's cost per
+    /// step, under a third of the default's per simulated second (98-104x real time on
+    /// one core of the 2-core benchmark VM at its usual speed). What the second substep
+    /// buys: the fast preset's wave has legs measuring a duty factor up to 0.084 under
+    /// nominal (a foot landing hard in one 1/60 s substep kicks its neighbours off the
+    /// ground for a tick); this preset keeps every gait's within 0.05, as the default
+    /// does, and passes the default's walking checks (`docs/performance/sim-rapier.md`).
     pub fn balanced() -> Self {
         Self {
             sim: SimConfig::balanced(),
