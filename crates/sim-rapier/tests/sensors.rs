@@ -40,6 +40,34 @@ fn standing_feet_carry_the_weight() {
     assert!(e_periods < 0.01, "{e_periods} J in 1 s of standing");
 }
 
+/// While walking, the walker's foot loads are the load cells' reading: a
+/// foot is sensed down exactly when its load exceeds a tenth of its share of
+/// the weight, no load is negative, and over the walk the six carry the
+/// body's weight (within 5 %: the feet also push it along).
+#[test]
+fn walking_foot_loads_carry_the_weight_and_decide_the_sensed_contacts() {
+    let mut w = Walker::hexapod(Gait::tripod()).unwrap();
+    let weight_n = w.sim().total_mass_kg() * 9.81;
+    let threshold_n = 0.1 * weight_n / 6.0;
+    let command = BodyCommand::new(0.15, 0.0, 0.0).unwrap();
+    let (mut total_n, mut ticks) = (0.0f64, 0u32);
+    for tick in 0..360 {
+        w.tick(command).unwrap();
+        let loads = w.foot_loads_n();
+        assert!(loads.iter().all(|&f| f >= 0.0), "{loads:?}");
+        assert_eq!(w.sensed_contacts(), loads.map(|f| f > threshold_n));
+        if tick >= 60 {
+            total_n += f64::from(loads.iter().sum::<f32>());
+            ticks += 1;
+        }
+    }
+    let mean_n = total_n / f64::from(ticks);
+    assert!(
+        (mean_n / f64::from(weight_n) - 1.0).abs() < 0.05,
+        "{mean_n} N against {weight_n} N"
+    );
+}
+
 /// Walking costs work: the mechanical cost of transport of the default
 /// tripod walk is between 1 and 4 (measured 2.11; a plausibility bound, not
 /// a literature figure: published robot CoTs are mostly electrical), and
