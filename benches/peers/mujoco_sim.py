@@ -27,8 +27,8 @@ mean body height over nominal and whether it fell; then (1) the per-step ratio a
 their ratio. CPU time, not wall time, so that other load on the machine matters less.
 
 Then the walker's three presets as they ship (accurate, balanced, fast: `walk`,
-`walk --balanced`, `walk --fast`) walk each gait, interleaved with MuJoCo at its largest
-stable dt walking the same gait: each one's real-time factor, its worst leg's distance
+`walk --balanced`, `walk --fast`) walk each gait, interleaved with MuJoCo walking the same
+gait at the largest dt at which its tripod is stable (not checked per gait): each one's real-time factor, its worst leg's distance
 from the gait's nominal duty factor (MuJoCo's counted over every tick after the first
 second, ours over whole stride cycles) and its speed.
 """
@@ -323,9 +323,10 @@ NOMINAL_DUTY = {"tripod": 0.5, "tetrapod": 2.0 / 3.0, "wave": 5.0 / 6.0}
 PRESETS = [("accurate", []), ("balanced", ["--balanced"]), ("fast", ["--fast"])]
 
 
-def preset_walk(walk_bin, flags, gait):
+def preset_walk(walk_bin, flags, gait, armature):
     s = json.loads(subprocess.run(
-        [walk_bin, "--gait", gait, "--seconds", str(SECONDS), "--json", "--vx", str(COMMAND[0])] + flags,
+        [walk_bin, "--gait", gait, "--seconds", str(SECONDS), "--json", "--vx", str(COMMAND[0]),
+         "--armature-kg-m2", repr(armature)] + flags,
         check=True, capture_output=True, text=True,
     ).stdout)
     return {"rtf": s["duration_s"] / s["cpu_seconds"], "speed_m_s": s["mean_speed_m_s"],
@@ -334,17 +335,18 @@ def preset_walk(walk_bin, flags, gait):
 
 
 def presets_report(walk_bin, rounds, mj_dt, timeconst_s, armature):
-    """Each preset walks each gait, beside MuJoCo at its largest stable dt walking the same
-    gait, interleaved `rounds` times; the fastest round's real-time factor is kept (the
+    """Each preset walks each gait, beside MuJoCo at `mj_dt` (the largest dt at which its
+    tripod is stable) walking the same gait, interleaved `rounds` times; the fastest round's real-time factor is kept (the
     walks are deterministic: every round's metrics are the same)."""
     ours = {(p, g): [] for p, _ in PRESETS for g in NOMINAL_DUTY}
     mj = {g: [] for g in NOMINAL_DUTY}
     for _ in range(rounds):
         for g in NOMINAL_DUTY:
             for name, flags in PRESETS:
-                ours[(name, g)].append(preset_walk(walk_bin, flags, g))
+                ours[(name, g)].append(preset_walk(walk_bin, flags, g, armature))
             mj[g].append(mujoco_walk(mj_dt, timeconst_s, armature, KV_FAST if mj_dt == FAST_DT else KV, g))
-    print(f"\nthe walker's presets and MuJoCo at dt 1/{round(1 / mj_dt)}, each gait 10 s at 0.15 m/s, best of "
+    print(f"\nthe walker's presets and MuJoCo at dt 1/{round(1 / mj_dt)}, each gait {SECONDS:g} s at "
+          f"{COMMAND[0]:g} m/s, best of "
           f"{rounds} interleaved rounds: real time on one core / worst leg's |duty - nominal| / speed m/s")
     print(f"{'':>22} | " + " | ".join(f"{g:^26}" for g in NOMINAL_DUTY))
     for name, _ in PRESETS:
@@ -375,8 +377,12 @@ def main():
     ap.add_argument("--presets-rounds", type=int, default=3,
                     help="rounds of the presets table (0 leaves it out)")
     args = ap.parse_args()
+    if args.presets_rounds < 0:
+        ap.error(f"--presets-rounds must be 0 or more, got {args.presets_rounds}")
     walk_bin = str(pathlib.Path(args.walk_bin).resolve())
     json_path = pathlib.Path(args.json).resolve() if args.json else None
+    if json_path and not json_path.parent.is_dir():
+        ap.error(f"--json: no directory {json_path.parent}")
     print(f"load average {os.getloadavg()[0]:.2f} (machine with {os.cpu_count()} cores), "
           f"MuJoCo {mujoco.__version__}, contact reference time {args.timeconst_s:g} s, "
           f"armature {args.armature_kg_m2:g} kg m2, servo kv {KV:g} ({KV_FAST:g} at dt 1/60)")

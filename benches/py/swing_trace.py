@@ -17,10 +17,11 @@ Walks a gait commanded 0.15 m/s for 10 s and, from 2 s on, prints per leg
 - the foot's highest point above its lift-off height (gait-core plans
   `lift_height_m`, 38 mm, at half the swing) and when, as a fraction of the
   swing (past 1: after gait-core's touch-down);
-- as shares of the run's ticks, the commanded stance before that first
-  sensed load (the late touch-down) and after it while sensed up (dropouts:
-  a stance foot reading under the threshold, 0 N in practice), with the
-  heaviest landing (the first sensed load of a stance).
+- as shares of the ticks from 2 s on, the commanded stance before its
+  first sensed load (the late touch-down) and the ticks sensed up between
+  its first and last sensed load (dropouts: a stance foot reading under the
+  threshold, 0 N in practice), with the heaviest landing (the first sensed
+  load of a stance).
 
 The physics is deterministic: the same figures on any machine.
 
@@ -100,7 +101,7 @@ def main():
               f"peak swing rate {np.median(peak):.2f} Hz, femur lag {np.median(lag):.3f} rad, "
               f"sensed down {np.median(late):.0f} ticks after touch-down; late touch-down "
               f"{unsensed_late / n:.3f}, dropouts {dropouts / n:.3f} of the ticks, landing up to "
-              f"{max(landing):.1f} N; foot peak {1000 * np.median(lift):.0f} mm up at {np.median(at):.2f} "
+              f"{max(landing, default=float('nan')):.1f} N; foot peak {1000 * np.median(lift):.0f} mm up at {np.median(at):.2f} "
               f"of the swing")
 
 

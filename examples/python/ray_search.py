@@ -40,7 +40,7 @@ def main() -> int:
                     help="smallest static stability margin a walk must keep at every tick (m; default: none)")
     ap.add_argument("--obstacles", type=float, default=0.0,
                     help="walk over seeded slats up to this high (m, at most 0.03; default 0: flat ground)")
-    ap.add_argument("--preset", default="accurate", help="physics preset: accurate or fast")
+    ap.add_argument("--preset", default="accurate", help="physics preset: accurate, balanced or fast")
     ap.add_argument("--json", type=Path, default=Path("out/ray_search.json"))
     ap.add_argument("--no-figure", action="store_true", help="skip the figure (no matplotlib needed)")
     args = ap.parse_args()

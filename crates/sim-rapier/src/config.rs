@@ -494,31 +494,20 @@ mod tests {
         // 1.3125 N·m·s/rad: the fast preset's effective 2.5625 at a 1/120 s substep.
         let balanced = SimConfig::balanced();
         let fast = SimConfig::fast();
-        let expected = SimConfig {
-            solver_iterations: 2,
-            servo: ServoParams {
-                damping_nms_per_rad: 1.3125,
-                ..fast.servo
-            },
-            ..fast
-        };
         assert_eq!(balanced.dt_s, 1.0 / 60.0);
+        assert_eq!(balanced.solver_iterations, 2);
         assert_eq!(balanced.velocity_iterations, 8);
         assert_eq!(balanced.substep_s(), 1.0 / 120.0);
         assert!((balanced.servo.damping_nms_per_rad - 1.3125).abs() < 1e-6);
+        // Bit for bit what `with_dt` makes of the fast preset; all else is the fast one's.
+        assert_eq!(balanced, fast.with_dt(1.0 / 60.0, 2).unwrap());
         assert_eq!(
             SimConfig {
-                servo: ServoParams {
-                    damping_nms_per_rad: 1.3125,
-                    ..balanced.servo
-                },
+                solver_iterations: 1,
+                servo: fast.servo,
                 ..balanced
             },
-            expected
-        );
-        let retimed = fast.with_dt(1.0 / 60.0, 2).unwrap();
-        assert!(
-            (retimed.servo.damping_nms_per_rad - balanced.servo.damping_nms_per_rad).abs() < 1e-6
+            fast
         );
         balanced.validate().unwrap();
     }

@@ -65,11 +65,12 @@ impl Default for WalkerConfig {
 impl WalkerConfig {
     /// The throughput preset: [`SimConfig::fast`] physics (dt 1/60 s, one solver
     /// iteration with 8 velocity passes, servo damping compensated for the step) with
-    /// gait-core ticking every physics step (60 Hz control). About 4x the default's
-    /// throughput (over 100x real time on one core); what it costs in accuracy is
-    /// measured in the README (the measured stance is about 0.04 of the cycle longer:
-    /// the neighbour's touch-down is sensed a 60 Hz tick later, and the lifting foot
-    /// stays loaded for a tick).
+    /// gait-core ticking every physics step (60 Hz control). About 6x the default's
+    /// throughput (130-185x real time on one core in `make bench-sim`); what it costs in
+    /// accuracy is measured in `docs/performance/sim-rapier.md` (the tripod's measured
+    /// stance is 0.02-0.05 of the cycle longer: the neighbour's touch-down is sensed a
+    /// 60 Hz tick later, and the lifting foot stays loaded for a tick; the wave's is
+    /// up to 0.084 shorter, which [`WalkerConfig::balanced`] fixes).
     pub fn fast() -> Self {
         Self {
             sim: SimConfig::fast(),

@@ -136,6 +136,8 @@ fn balanced_preset_passes_the_defaults_walking_checks() {
     // 0.021, wave 0.030; the fast preset's wave 0.084), no fall and no drift.
     for (gait, nominal) in gaits_with_nominal_duty() {
         let mut w = walker_of(WalkerConfig::balanced(), gait);
+        // Control at 60 Hz: gait-core ticks every 1/60 s physics step.
+        assert_eq!(w.control_dt_s(), 1.0 / 60.0);
         w.run(forward(), 10.0).unwrap();
         let s = w.summary();
         assert_eq!(s.physics_steps, 600);

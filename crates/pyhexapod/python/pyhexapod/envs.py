@@ -173,7 +173,7 @@ class HexapodWalkEnv(gym.Env):
 
     ``preset``: the walker's physics, ``"fast"`` (dt 1/60 s, control at 60 Hz),
     ``"balanced"`` (the same in two substeps: every gait's duty factor within 0.05
-    of nominal, about 0.6 of the fast preset's throughput) or ``"accurate"`` (dt
+    of nominal, about 0.57 of the fast preset's real-time factor) or ``"accurate"`` (dt
     1/240 s, control at 120 Hz); see :class:`pyhexapod.Walker`.
     One env step is ``ticks_per_step`` control ticks; None (the default) is one
     1/60 s step (``STEP_S``: one fast or balanced tick, two accurate ones). ``step_dt_s`` is
