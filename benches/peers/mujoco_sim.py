@@ -28,7 +28,9 @@ their ratio. CPU time, not wall time, so that other load on the machine matters 
 
 Then the walker's three presets as they ship (accurate, balanced, fast: `walk`,
 `walk --balanced`, `walk --fast`) walk each gait, interleaved with MuJoCo walking the same
-gait at the largest dt at which its tripod is stable (not checked per gait): each one's real-time factor, its worst leg's distance
+gait at two dts found for that gait (a sweep over the same dts): the largest at which its
+walk is stable, and the largest at which every leg's duty factor is also within 0.05 of
+nominal, as the presets are held to: each one's real-time factor, its worst leg's distance
 from the gait's nominal duty factor (MuJoCo's counted over every tick after the first
 second, ours over whole stride cycles) and its speed.
 """
@@ -334,35 +336,61 @@ def preset_walk(walk_bin, flags, gait, armature):
             "fell": s["falls"] > 0}
 
 
-def presets_report(walk_bin, rounds, mj_dt, timeconst_s, armature):
-    """Each preset walks each gait, beside MuJoCo at `mj_dt` (the largest dt at which its
-    tripod is stable) walking the same gait, interleaved `rounds` times; the fastest round's real-time factor is kept (the
-    walks are deterministic: every round's metrics are the same)."""
+def worst_off(r, gait):
+    return max(abs(d - NOMINAL_DUTY[gait]) for d in r["duty"])
+
+
+def mujoco_dts(gait, timeconst_s, armature):
+    """MuJoCo's two dts for `gait` from a sweep over DTS: the largest at which its walk is
+    stable (no fall, speed within 5 % of its dt 1/1000 walk: `best`'s rule) and the
+    largest that is also in the duty band (every leg within 0.05 of nominal, the target
+    the walker's presets are held to), or None."""
+    runs = [mujoco_walk(dt, timeconst_s, armature, KV_FAST if dt == FAST_DT else KV, gait) for dt in DTS]
+    ref = runs[0]["speed_m_s"]
+    ok = [r for r in runs if not r["fell"] and math.isfinite(r["speed_m_s"])
+          and abs(r["speed_m_s"] - ref) <= 0.05 * abs(ref)]
+    in_band = [r for r in ok if worst_off(r, gait) <= 0.05]
+    largest = lambda rs: max(rs, key=lambda r: r["dt"])["dt"] if rs else None
+    return largest(ok), largest(in_band)
+
+
+def presets_report(walk_bin, rounds, timeconst_s, armature):
+    """Each preset walks each gait, beside MuJoCo walking the same gait at its own dts
+    (`mujoco_dts`), interleaved `rounds` times; the fastest round's real-time factor is
+    kept (the walks are deterministic: every round's metrics are the same)."""
+    dts = {g: mujoco_dts(g, timeconst_s, armature) for g in NOMINAL_DUTY}
     ours = {(p, g): [] for p, _ in PRESETS for g in NOMINAL_DUTY}
-    mj = {g: [] for g in NOMINAL_DUTY}
+    mj = {(g, dt): [] for g in NOMINAL_DUTY for dt in set(dts[g]) if dt is not None}
     for _ in range(rounds):
         for g in NOMINAL_DUTY:
             for name, flags in PRESETS:
                 ours[(name, g)].append(preset_walk(walk_bin, flags, g, armature))
-            mj[g].append(mujoco_walk(mj_dt, timeconst_s, armature, KV_FAST if mj_dt == FAST_DT else KV, g))
-    print(f"\nthe walker's presets and MuJoCo at dt 1/{round(1 / mj_dt)}, each gait {SECONDS:g} s at "
-          f"{COMMAND[0]:g} m/s, best of "
-          f"{rounds} interleaved rounds: real time on one core / worst leg's |duty - nominal| / speed m/s")
-    print(f"{'':>22} | " + " | ".join(f"{g:^26}" for g in NOMINAL_DUTY))
+            for (gg, dt), runs in mj.items():
+                if gg == g:
+                    runs.append(mujoco_walk(dt, timeconst_s, armature, KV_FAST if dt == FAST_DT else KV, g))
+    print(f"\nthe walker's presets and MuJoCo (physics only, at its own dt per gait), each gait {SECONDS:g} s "
+          f"at {COMMAND[0]:g} m/s, best of {rounds} interleaved rounds: real time on one core / worst "
+          f"leg's |duty - nominal| / speed m/s")
+    print(f"{'':>30} | " + " | ".join(f"{g:^34}" for g in NOMINAL_DUTY))
     for name, _ in PRESETS:
         cells = []
         for g in NOMINAL_DUTY:
             r = max(ours[(name, g)], key=lambda x: x["rtf"])
-            cells.append(f"{r['rtf']:5.0f}x {r['off']:.3f} {r['speed_m_s']:.3f}{' FELL' if r['fell'] else '':>5}")
-        print(f"{'rapier ' + name:>22} | " + " | ".join(f"{c:^26}" for c in cells))
-    for key, label in [("rtf", "physics only"), ("rtf_total", "with controller")]:
+            cells.append(f"{r['rtf']:5.0f}x {r['off']:.3f} {r['speed_m_s']:.3f}{' FELL' if r['fell'] else ''}")
+        print(f"{'rapier ' + name:>30} | " + " | ".join(f"{c:^34}" for c in cells))
+    for which, label in [(0, "largest stable dt"), (1, "largest dt in the duty band")]:
         cells = []
         for g in NOMINAL_DUTY:
-            r = max(mj[g], key=lambda x: x[key])
-            off = max(abs(d - NOMINAL_DUTY[g]) for d in r["duty"])
-            cells.append(f"{r[key]:5.0f}x {off:.3f} {r['speed_m_s']:.3f}{' FELL' if r['fell'] else '':>5}")
-        print(f"{'MuJoCo ' + label:>22} | " + " | ".join(f"{c:^26}" for c in cells))
-    return {"ours": {f"{p}/{g}": v for (p, g), v in ours.items()}, "mujoco": mj}
+            dt = dts[g][which]
+            if dt is None:
+                cells.append("none")
+                continue
+            r = max(mj[(g, dt)], key=lambda x: x["rtf"])
+            cells.append(f"1/{round(1 / dt)}: {r['rtf']:5.0f}x {worst_off(r, g):.3f} {r['speed_m_s']:.3f}"
+                         f" ({r['rtf_total']:.0f}x with ctrl)")
+        print(f"{'MuJoCo, ' + label:>30} | " + " | ".join(f"{c:^34}" for c in cells))
+    return {"ours": {f"{p}/{g}": v for (p, g), v in ours.items()},
+            "mujoco": {f"{g}/1/{round(1 / dt)}": v for (g, dt), v in mj.items()}}
 
 
 def main():
@@ -397,9 +425,7 @@ def main():
         report(rapier, mj)
         presets = None
         if args.presets_rounds > 0:
-            mj_best = best(mj)
-            presets = presets_report(walk_bin, args.presets_rounds, mj_best["dt"] if mj_best else 1 / 240,
-                                     args.timeconst_s, args.armature_kg_m2)
+            presets = presets_report(walk_bin, args.presets_rounds, args.timeconst_s, args.armature_kg_m2)
     if json_path:
         json_path.write_text(json.dumps({"rapier": rapier, "mujoco": mj, "presets": presets}, indent=1))
 
