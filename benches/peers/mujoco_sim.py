@@ -64,6 +64,13 @@ KP = 150.0
 KV = 1.78 + KP / 480.0
 KV_FAST = 2.25 + KP / 480.0
 FAST_DT = 1 / 60
+
+
+def kv_at(dt):
+    """MuJoCo's kv at `dt`: the effective damping rapier's configuration for that dt has."""
+    return KV_FAST if dt == FAST_DT else KV
+
+
 # sim_rapier::SERVO_ARMATURE_KG_M2: the servo gearbox's reflected rotor inertia on each of
 # the 18 joints (MuJoCo's joint armature; rapier's Multibody::armature_mut).
 ARMATURE_KG_M2 = 0.0073
@@ -282,10 +289,16 @@ def mujoco_walk(dt, timeconst_s=CONTACT_TIMECONST_S, armature=ARMATURE_KG_M2, kv
 # ---------------------------------------------------------------- report
 
 
-def best(runs):
+def stable(runs):
+    """The runs of a dt sweep (finest dt first) that are stable: no fall, a finite speed
+    within 5 % of the finest dt's."""
     ref = runs[0]["speed_m_s"]
-    ok = [r for r in runs if not r["fell"] and math.isfinite(r["speed_m_s"])
-          and abs(r["speed_m_s"] - ref) <= 0.05 * abs(ref)]
+    return [r for r in runs if not r["fell"] and math.isfinite(r["speed_m_s"])
+            and abs(r["speed_m_s"] - ref) <= 0.05 * abs(ref)]
+
+
+def best(runs):
+    ok = stable(runs)
     return max(ok, key=lambda r: r["dt"]) if ok else None
 
 
@@ -332,12 +345,13 @@ def preset_walk(walk_bin, flags, gait, armature):
         check=True, capture_output=True, text=True,
     ).stdout)
     return {"rtf": s["duration_s"] / s["cpu_seconds"], "speed_m_s": s["mean_speed_m_s"],
-            "off": max(abs(d - NOMINAL_DUTY[gait]) for d in s["duty_factor_measured"]),
+            "off": worst_off(s["duty_factor_measured"], gait),
             "fell": s["falls"] > 0}
 
 
-def worst_off(r, gait):
-    return max(abs(d - NOMINAL_DUTY[gait]) for d in r["duty"])
+def worst_off(duty, gait):
+    """The worst leg's distance from `gait`'s nominal duty factor."""
+    return max(abs(d - NOMINAL_DUTY[gait]) for d in duty)
 
 
 def mujoco_dts(gait, timeconst_s, armature):
@@ -345,11 +359,9 @@ def mujoco_dts(gait, timeconst_s, armature):
     stable (no fall, speed within 5 % of its dt 1/1000 walk: `best`'s rule) and the
     largest that is also in the duty band (every leg within 0.05 of nominal, the target
     the walker's presets are held to), or None."""
-    runs = [mujoco_walk(dt, timeconst_s, armature, KV_FAST if dt == FAST_DT else KV, gait) for dt in DTS]
-    ref = runs[0]["speed_m_s"]
-    ok = [r for r in runs if not r["fell"] and math.isfinite(r["speed_m_s"])
-          and abs(r["speed_m_s"] - ref) <= 0.05 * abs(ref)]
-    in_band = [r for r in ok if worst_off(r, gait) <= 0.05]
+    runs = [mujoco_walk(dt, timeconst_s, armature, kv_at(dt), gait) for dt in DTS]
+    ok = stable(runs)
+    in_band = [r for r in ok if worst_off(r["duty"], gait) <= 0.05]
     largest = lambda rs: max(rs, key=lambda r: r["dt"])["dt"] if rs else None
     return largest(ok), largest(in_band)
 
@@ -367,7 +379,7 @@ def presets_report(walk_bin, rounds, timeconst_s, armature):
                 ours[(name, g)].append(preset_walk(walk_bin, flags, g, armature))
             for (gg, dt), runs in mj.items():
                 if gg == g:
-                    runs.append(mujoco_walk(dt, timeconst_s, armature, KV_FAST if dt == FAST_DT else KV, g))
+                    runs.append(mujoco_walk(dt, timeconst_s, armature, kv_at(dt), g))
     print(f"\nthe walker's presets and MuJoCo (physics only, at its own dt per gait), each gait {SECONDS:g} s "
           f"at {COMMAND[0]:g} m/s, best of {rounds} interleaved rounds: real time on one core / worst "
           f"leg's |duty - nominal| / speed m/s")
@@ -386,7 +398,7 @@ def presets_report(walk_bin, rounds, timeconst_s, armature):
                 cells.append("none")
                 continue
             r = max(mj[(g, dt)], key=lambda x: x["rtf"])
-            cells.append(f"1/{round(1 / dt)}: {r['rtf']:5.0f}x {worst_off(r, g):.3f} {r['speed_m_s']:.3f}"
+            cells.append(f"1/{round(1 / dt)}: {r['rtf']:5.0f}x {worst_off(r['duty'], g):.3f} {r['speed_m_s']:.3f}"
                          f" ({r['rtf_total']:.0f}x with ctrl)")
         print(f"{'MuJoCo, ' + label:>30} | " + " | ".join(f"{c:^34}" for c in cells))
     return {"ours": {f"{p}/{g}": v for (p, g), v in ours.items()},
@@ -421,7 +433,7 @@ def main():
         # Interleaved, so that a change in the machine's load hits both engines alike.
         for dt in DTS:
             rapier.append(ours(walk_bin, dt, args.armature_kg_m2))
-            mj.append(mujoco_walk(dt, args.timeconst_s, args.armature_kg_m2, KV_FAST if dt == FAST_DT else KV))
+            mj.append(mujoco_walk(dt, args.timeconst_s, args.armature_kg_m2, kv_at(dt)))
         report(rapier, mj)
         presets = None
         if args.presets_rounds > 0:
